@@ -86,11 +86,20 @@ class WagonParameters:
     wedge_slip_velocity: float = 0.01                    # m/s, regularisation of Coulomb's law (tanh)
 
     # --- centre pin/plate and side bearers ------------------------------------------------------------------
-    # Centre plate: a stiff joint (rubber-free cast bowl): 1e8 N/m translational. Roll restrained by constant-
-    # contact side bearers: 1.5 MN/m each at +-0.635 m -> 2*k*b^2 = 1.2 MN m/rad. Pitch of the bolster on the
-    # bowl: stiff (bowl contact over 0.35 m): 1e8 N m/rad. Yaw: free elastically, friction torque below.
+    # Centre plate: a stiff joint (rubber-free cast bowl): 1e8 N/m translational. Roll: the bowl rocks freely
+    # (0 here); the carbody's roll on the bolster is carried by the side bearers below. Pitch of the bolster on
+    # the bowl: stiff (bowl contact over 0.35 m): 1e8 N m/rad. Yaw: free elastically, friction torque below.
     centre_pin_stiffness: tuple = (1.0e8, 1.0e8, 2.0e8)  # N/m
-    centre_pin_rot_stiffness: tuple = (1.2e6, 1.0e8, 0.0)   # N m/rad (roll, pitch, yaw)
+    centre_pin_rot_stiffness: tuple = (0.0, 1.0e8, 0.0)  # N m/rad (roll, pitch, yaw)
+    # Long-travel constant-contact side bearers (AAR M-948; e.g. Miner TCC-III-LT: 5/8 in travel from the
+    # 5-1/16 in set-up height to solid, preload 4500 lbf = 20 kN; long-travel bearers use rates below
+    # 6000 lbf/in = 1.05 MN/m). Each bearer pushes the carbody up with k (d0 + compression), d0 = preload/k,
+    # until it goes solid after `side_bearer_travel`, then a steel stop (a cast cage and wear plate: taken
+    # 50 MN/m, stiff against the bearer and still resolved by the 1 ms step); it lifts off at -d0. Without the
+    # stop a loaded carbody (CoM 1.15 m above the bowl) would roll 0.1-0.2 rad at 1 m/s^2 of cant excess.
+    side_bearer_stiffness: float = 1.0e6                 # N/m each
+    side_bearer_travel: float = 0.0159                   # m, set-up height to solid (5/8 in)
+    side_bearer_stop_stiffness: float = 5.0e7            # N/m each, beyond solid
     centre_pin_damping_ratio: float = 0.001              # s, beta
     # Roll damping of the constant-contact side bearers' elastomer (loss factor 0.1-0.2): about 5 % of the
     # critical damping of the carbody's roll on the side bearers (2 sqrt(k I), k = 2 x 1.2 MN m/rad,

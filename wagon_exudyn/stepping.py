@@ -86,7 +86,11 @@ class CoroutineSolver:
         mbs.SetPreStepUserFunction(self._pre_step)
 
     # ---- the solver side ---------------------------------------------------------------------------------
-    def _pre_step(self, mbs, t):
+    def _pre_step(self, mbs, t_end):
+        # Exudyn calls the pre-step function with the END time of the step about to be taken (measured on
+        # Exudyn 1.13: the first call of a solve from t0 comes with t0 + h, and the force user functions of
+        # that step are evaluated at t0 + h). The system's state is then the one at the step's start.
+        t = t_end - self.h
         if t >= self._boundary - 0.5 * self.h:
             self.time = t
             self._pause()

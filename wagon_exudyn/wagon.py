@@ -144,7 +144,8 @@ class DetailedWagon(WagonUnit):
         p = self.p
         return {"primary": (p.carbody_mass + 2 * p.bolster_mass + 4 * p.side_frame_mass) * G / 8.0,
                 "secondary": (p.carbody_mass + 2 * p.bolster_mass) * G / 4.0,
-                "centre": p.carbody_mass * G / 2.0}
+                # the side bearers (in the generic element) carry their preloads, the centre plate the rest
+                "centre": p.carbody_mass * G / 2.0 - 2.0 * p.side_bearer_preload}
 
     def _build(self, s0: float, v0: float):
         p = self.p
@@ -170,12 +171,15 @@ class DetailedWagon(WagonUnit):
             k, d = _diag6(kt, kr, beta)
             d[3, 3] += roll_damping
             offset = [0.0, 0.0, preload / kt[2], 0.0, 0.0, 0.0]
-            mbs.AddObject(RigidBodySpringDamper(markerNumbers=[m0, m1], stiffness=k.tolist(),
-                                                damping=d.tolist(), offset=offset, useIntrinsicFormulation=False))
+            return mbs.AddObject(RigidBodySpringDamper(markerNumbers=[m0, m1], stiffness=k.tolist(),
+                                                       damping=d.tolist(), offset=offset,
+                                                       useIntrinsicFormulation=False))
+        #: Exudyn object numbers of the primary adapters, in axle-box order (for reaction outputs)
+        self.primary_springs = []
         for k, box in enumerate(wf.AXLE_BOXES):
             sf = wf.SIDE_FRAMES[2 * (k // 4) + (k % 2)]
-            spring(box, sf, ref[box], p.primary_stiffness, p.primary_rot_stiffness, p.primary_damping_ratio,
-                   pre["primary"])
+            self.primary_springs.append(spring(box, sf, ref[box], p.primary_stiffness, p.primary_rot_stiffness,
+                                               p.primary_damping_ratio, pre["primary"]))
             ws = wf.WHEELSETS[k // 2]
             mbs.CreateRevoluteJoint(itemNumbers=[bodies[ws], bodies[box]], position=list(ref[box]),
                                     axis=[0.0, 1.0, 0.0], useGlobalFrame=True, show=False)
@@ -200,6 +204,8 @@ class DetailedWagon(WagonUnit):
         self._fric = np.array([p.wedge_spring_stiffness, p.wedge_spring_preload, p.wedge_friction_loading,
                                p.wedge_friction_unloading, p.wedge_slip_velocity, p.spring_nest_half_spacing,
                                tmax, p.yaw_slip_rate])
+        self._bearers = np.array([p.side_bearer_stiffness, p.side_bearer_preload, p.side_bearer_travel,
+                                  p.side_bearer_stop_stiffness, p.side_bearer_half_spacing, p.centre_plate_height])
         self._misc = np.zeros(len(wf.MISC))
         self._misc[:4] = (self.rolling_radius(), RAIL_SPACING, p.coupling_offset,
                           p.coupler_height - p.carbody_cg_height)
@@ -219,7 +225,7 @@ class DetailedWagon(WagonUnit):
             cols += [6 * b + 2, 6 * b + 3, 6 * b + 5]
         for b in wf.SIDE_FRAMES:
             cols += [6 * b + 2]
-        cols += [6 * wf.CARBODY + 5]
+        cols += [6 * wf.CARBODY + j for j in (2, 3, 4, 5)]
         self._cols = np.array(sorted(cols), dtype=np.int64)
         tb = self._tb
         # The geometry the wagon runs on: on a non-planar track (benchmark-straight: straight geometry carrying
@@ -240,7 +246,7 @@ class DetailedWagon(WagonUnit):
 
     def _args(self):
         return (self._ref, self._mass, self._inert, self._frame) + self._targs + self._kargs + (
-            self._side, self._cparams, self._fric, self._misc, self.loads.t0, self._loads_arr)
+            self._side, self._cparams, self._fric, self._bearers, self._misc, self.loads.t0, self._loads_arr)
 
     def _force_uf(self, mbs, t, item, q, qt):
         t -= self._shift

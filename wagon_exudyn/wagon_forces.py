@@ -27,8 +27,9 @@ sit on the wheelsets by revolute joints.
 
 Friction. Each side's wedge pair is the regularised Coulomb element of :mod:`wagon_exudyn.wedge_element`
 (friction proportional to the control-spring force, coefficient depending on the direction of motion),
-acting vertically between bolster end and side frame. The bogie's yaw friction (side bearers and centre
-bowl) is a regularised Coulomb torque between carbody and bolster.
+acting vertically between bolster end and side frame. The side bearers (:mod:`wagon_exudyn.side_bearer`)
+push between bolster and carbody and go solid, which bounds the carbody's roll. The bogie's yaw friction
+(side bearers and centre bowl) is a regularised Coulomb torque between carbody and bolster.
 """
 from __future__ import annotations
 
@@ -39,6 +40,7 @@ import numpy as np
 
 from ltd_core.track_interp import interp_linear, point_and_tangent
 from wagon_exudyn.contact_kernel import N_OUT, contact_forces
+from wagon_exudyn.side_bearer import side_bearer_force
 from wagon_exudyn.wedge_element import wedge_force
 
 # Bodies, in node order.
@@ -52,6 +54,8 @@ N_COORD = 6 * N_BODIES
 
 #: Layout of the ``fric`` parameter array.
 FRIC = ("wedge_k", "wedge_p0", "mu_load", "mu_unload", "v_reg", "nest_y", "yaw_torque", "yaw_rate")
+#: Layout of the ``bearers`` parameter array (side bearers, :mod:`wagon_exudyn.side_bearer`).
+BEARERS = ("k", "preload", "travel", "k_stop", "half_spacing", "plate_height")
 #: Layout of the ``misc`` parameter array.
 MISC = ("r0", "rail_spacing", "coupling_x", "coupling_z", "drive_on", "drive_s0", "drive_t0", "drive_v",
         "drive_k", "drive_c", "resistance")
@@ -136,7 +140,7 @@ def track_under(px, py, s_f, ds, x, y, tx, ty):
 
 @numba.njit(cache=True)
 def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, cant,
-                       values, slopes, y0, dy, side, cparams, fric, misc, loads_t0, loads, f, wheels, work):
+                       values, slopes, y0, dy, side, cparams, fric, bearers, misc, loads_t0, loads, f, wheels, work):
     """Generalized forces ``f`` (N_COORD,) of the generic element and the wheel outputs ``wheels`` (8, N_OUT).
 
     ``q, qt``: node coordinates (displacements from ``ref`` (19, 3) and Rxyz angles) and their rates. ``work``
@@ -278,6 +282,35 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
         f[6 * bb + 3] += y_side * fw
         f[6 * sfb + 2] -= fw
 
+    # --- side bearers: between bolster top and carbody, along the bolster's normal ---------------------------
+    ac = _rxyz(ang[CARBODY, 0], ang[CARBODY, 1], ang[CARBODY, 2])
+    kb, pb, tb_, ks, yb, hp = bearers[0], bearers[1], bearers[2], bearers[3], bearers[4], bearers[5]
+    for bi in range(2):
+        bb = BOLSTERS[bi]
+        ab = _rxyz(ang[bb, 0], ang[bb, 1], ang[bb, 2])
+        for y_side in (-yb, yb):
+            # the bearer point in the reference configuration, relative to each body's centre
+            rc = np.array([ref[bb, 0] - ref[CARBODY, 0], y_side, hp - ref[CARBODY, 2]])
+            rb = np.array([0.0, y_side, hp - ref[bb, 2]])
+            wc = ac @ rc
+            wb = ab @ rb
+            nx, ny, nz = ab[0, 2], ab[1, 2], ab[2, 2]
+            # compression: the bolster's point pushed into the carbody's along the normal
+            d = (nx * (pos[bb, 0] + wb[0] - pos[CARBODY, 0] - wc[0]) + ny * (pos[bb, 1] + wb[1] - pos[CARBODY, 1]
+                 - wc[1]) + nz * (pos[bb, 2] + wb[2] - pos[CARBODY, 2] - wc[2]))
+            fb = side_bearer_force(d, kb, pb, tb_, ks)
+            fx, fy, fz = fb * nx, fb * ny, fb * nz
+            f[6 * CARBODY + 0] += fx
+            f[6 * CARBODY + 1] += fy
+            f[6 * CARBODY + 2] += fz
+            f[6 * bb + 0] -= fx
+            f[6 * bb + 1] -= fy
+            f[6 * bb + 2] -= fz
+            _add_moment(f, CARBODY, ang, np.array([wc[1] * fz - wc[2] * fy, wc[2] * fx - wc[0] * fz,
+                                                   wc[0] * fy - wc[1] * fx]))
+            _add_moment(f, bb, ang, np.array([-(wb[1] * fz - wb[2] * fy), -(wb[2] * fx - wb[0] * fz),
+                                              -(wb[0] * fy - wb[1] * fx)]))
+
     # --- yaw friction of side bearers and centre bowl ------------------------------------------------------
     tmax, wreg = fric[6], fric[7]
     for bi in range(2):
@@ -314,7 +347,7 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
 
 @numba.njit(cache=True)
 def jacobian(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, cant, values, slopes, y0, dy,
-             side, cparams, fric, misc, loads_t0, loads, cols, fq, fqt, jac, f0, f1, wheels, work):
+             side, cparams, fric, bearers, misc, loads_t0, loads, cols, fq, fqt, jac, f0, f1, wheels, work):
     """Jacobian of the element's left-hand side (minus the forces) by forward differences over ``cols``:
     ``jac = -(df/dq) fq - (df/dq_t) fqt`` in the columns of ``cols``, zero elsewhere."""
     n = q.shape[0]
@@ -322,7 +355,7 @@ def jacobian(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, ca
         for j in range(n):
             jac[i, j] = 0.0
     generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, cant, values, slopes,
-                       y0, dy, side, cparams, fric, misc, loads_t0, loads, f0, wheels, work)
+                       y0, dy, side, cparams, fric, bearers, misc, loads_t0, loads, f0, wheels, work)
     for c in cols:
         for which in range(2):
             if which == 0:
@@ -334,7 +367,7 @@ def jacobian(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, ca
                 old = qt[c]
                 qt[c] = old + h
             generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, cant, values,
-                               slopes, y0, dy, side, cparams, fric, misc, loads_t0, loads, f1, wheels, work)
+                               slopes, y0, dy, side, cparams, fric, bearers, misc, loads_t0, loads, f1, wheels, work)
             fac = fq if which == 0 else fqt
             for i in range(n):
                 jac[i, c] -= (f1[i] - f0[i]) / h * fac
