@@ -197,3 +197,36 @@ def stored_energy(ctype: ConnectionType, x, f_el):
     spring = cum[i] + 0.5 * (f_i + f_x) * (x - grid[i])
     friction = 0.0 if np.allclose(lo, up) else (np.asarray(f_el) - f_x) ** 2 / (2.0 * k)
     return spring + friction
+
+
+class ConnectionLaw:
+    """One connection's force law with its hysteresis state, for a time loop outside the compiled core.
+
+    The same stop-type law the LTD kernel evaluates for every connection (see the module docstring), for a
+    single connection stepped from Python: a detailed wagon coupled to a neighbour whose coupling-point motion
+    is given (kinematic input). :meth:`update` takes the deflection ``delta`` [m] (distance between the
+    coupling points minus the nominal length, extension positive) and its rate [m/s] at the start of a step,
+    returns the force [N] (tension positive) and commits the state, as the kernel does once per step.
+
+    Parameters
+    ----------
+    ctype : ConnectionType
+    """
+
+    def __init__(self, ctype: ConnectionType):
+        self.ctype = ctype
+        self._xt, self._lo, self._up, self._k = ctype.tables
+        self.f_el, self.x_prev = 0.0, 0.0         # as the LTD core starts: unloaded at the nominal length
+
+    def update(self, delta: float, rate: float) -> float:
+        x = float(slack_deflection(delta, 0.5 * self.ctype.slack))
+        f = self.f_el + self._k * (x - self.x_prev)
+        f = min(max(f, float(envelope_np(self._xt, self._lo, x))), float(envelope_np(self._xt, self._up, x)))
+        self.f_el, self.x_prev = f, x
+        return f + (self.ctype.damping * rate if x != 0.0 else 0.0)
+
+    def get_state(self):
+        return self.f_el, self.x_prev
+
+    def set_state(self, state):
+        self.f_el, self.x_prev = state

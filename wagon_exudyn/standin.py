@@ -15,7 +15,7 @@ from exudyn.utilities import InertiaCuboid, LoadForceVector, MarkerBodyRigid
 import math
 
 from ltd_core.resistance import CURVING_N_PER_KG_M, G, V_REST, davis_coefficients
-from wagon_exudyn.stepping import CoroutineSolver, quiet_settings
+from wagon_exudyn.stepping import quiet_settings, set_coordinates
 from wagon_exudyn.unit import WagonUnit
 
 
@@ -85,15 +85,21 @@ class RigidWagonStandIn(WagonUnit):
 
     def _load(self, mbs, t, load):
         s, v = self._state()
-        return [self.loads.longitudinal_sum(t) + self.resistance(s, v), 0.0, 0.0]
+        return [self.loads.longitudinal_sum(t - self._shift) + self.resistance(s, v), 0.0, 0.0]
 
     def coupling_point_velocities(self):
         _, v = self._state()
         return np.array([[v, 0.0], [v, 0.0]])
 
+    @property
+    def coupling_offset(self) -> float:
+        return self.vehicle.coupling_offset
+
     def _on_step(self, t):
-        self._account_power(t, self.step_size)
+        t -= self._shift
         s, v = self._state()
+        self._apply_neighbour_kinematics(t, s, v)
+        self._account_power(t, self.step_size)
         p = -self.resistance(s, v) * v          # power taken by the resistances (>= 0 when they retard)
         if self._res_power_prev is not None:
             self.resistance_work += 0.5 * self.step_size * (self._res_power_prev + p)
@@ -101,19 +107,10 @@ class RigidWagonStandIn(WagonUnit):
 
     def initialize(self, t0: float, s0: float, v0: float):
         self._build(s0, v0)
-        self._step = round(t0 / self.step_size)
-        self.time = self._step * self.step_size
         self.coupler_work = 0.0
         self.resistance_work, self._res_power_prev = 0.0, None
-        self._solver = CoroutineSolver(self._mbs, quiet_settings(self.step_size), self.step_size, self._on_step)
-        self._solver.start(t0)
+        self._start_solve(self._mbs, quiet_settings(self.step_size), t0)
         return self
-
-    def do_step(self, h: float):
-        n = self.check_steps(h)
-        self._step += n
-        self._solver.advance_to(self._step * self.step_size)
-        self.time = self._step * self.step_size
 
     def outputs(self) -> dict:
         s, v = self._state()
@@ -125,19 +122,16 @@ class RigidWagonStandIn(WagonUnit):
         """Coordinates and velocities of the system (generalized-alpha's internal accelerations are not
         restorable, so a restored run continues to within about 1e-7, not bit for bit)."""
         sd = self._mbs.systemData
-        return (np.array(sd.GetODE2Coordinates()), np.array(sd.GetODE2Coordinates_t()), self.coupler_work,
-                self._step, self.resistance_work, self._res_power_prev)
+        return (np.array(sd.GetODE2Coordinates()), np.array(sd.GetODE2Coordinates_t()),
+                np.array(sd.GetAECoordinates()), self.coupler_work,
+                self._step, self.resistance_work, self._res_power_prev, self._links_state(),
+                self.loads.t0, self.loads.coef.copy())
 
     def set_state(self, saved):
-        q, qt, w, step, rw, rp = saved
-        sd = self._mbs.systemData
-        sd.SetODE2Coordinates(q)
-        sd.SetODE2Coordinates_t(qt)
-        self.coupler_work, self._step = w, step
+        q, qt, ae, w, step, rw, rp, links, lt0, lcoef = saved
+        self._set_links_state(links)
+        self.loads.set(lt0, lcoef[0], lcoef[1])
+        set_coordinates(self._mbs, q, qt, ae)
+        self.coupler_work = w
         self.resistance_work, self._res_power_prev = rw, rp
-        self.time = step * self.step_size
-
-    def close(self):
-        if self._solver is not None:
-            self._solver.stop()
-            self._solver = None
+        self._rewind(step)

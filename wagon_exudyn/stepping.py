@@ -55,6 +55,20 @@ def quiet_settings(step_size: float) -> "exu.SimulationSettings":
     return ss
 
 
+def set_coordinates(mbs, q, qt, ae=None):
+    """Set the system's coordinates, velocities (and algebraic coordinates) while a solve is paused.
+
+    Both the current and the start-of-step configurations are set: the paused solver takes the next step
+    from its start-of-step state (measured on Exudyn 1.13: setting only the current configuration, a restored
+    state was overwritten by the one the solve had reached)."""
+    sd = mbs.systemData
+    for conf in (exu.ConfigurationType.Current, exu.ConfigurationType.StartOfStep):
+        sd.SetODE2Coordinates(q, conf)
+        sd.SetODE2Coordinates_t(qt, conf)
+        if ae is not None:
+            sd.SetAECoordinates(ae, conf)
+
+
 class CoroutineSolver:
     """One continuous dynamic solve of ``mbs``, advanced to macro-step boundaries on request.
 

@@ -4,18 +4,30 @@ Lifecycle (as an FMI co-simulation unit): construct (set up), :meth:`WagonUnit.i
 macro-step :meth:`set_coupler_loads` and :meth:`do_step`; :meth:`outputs` reads the results and
 :meth:`get_state`/:meth:`set_state` save and restore; :meth:`close` ends the solve.
 
-Inputs are the coupler forces at the wagon's front and rear coupling points, in the track frame
+Inputs are either forces or kinematics. Force input: the coupler forces at the front and rear coupling
+points, in the track frame
 (longitudinal along the track, lateral to the left), as polynomials in the time ``tau`` since the start of the
 macro-step: ``F(tau) = c0 + c1 tau + c2 tau^2 / 2`` (the master's extrapolation). A force of a front
 connection in tension is positive longitudinally (it pulls the wagon forward), that of a rear connection in
 tension negative. Outputs include the carbody's position ``s`` along the track, its speed ``v`` and
 acceleration ``a``, and the work done on the wagon by the coupler forces (for the interface energy check).
+
+Kinematic input: :meth:`WagonUnit.connect` couples an end to a neighbour through a connection law of the LTD
+core (``ltd_core.connection_laws.ConnectionType``: draft gears, slack, drawbar), and per macro-step
+:meth:`WagonUnit.set_neighbour_kinematics` gives the neighbour's coupling point (arc position along the track
+[m] and speed [m/s]) now; it is extrapolated linearly over the step, and the wagon evaluates the connection law
+itself once per solver step (at the step's end, predicted from its start; the hysteresis state committed
+once per step, as in the LTD core),
+from the along-track distance of the coupling points. The force acts along the track (no lateral component
+from the coupler angle: a master that knows both vehicles' chords gives that through the force input).
 """
 from __future__ import annotations
 
 import numpy as np
 
+from ltd_core.connection_laws import ConnectionLaw, ConnectionType
 from ltd_core.errors import ModelError
+from wagon_exudyn.stepping import CoroutineSolver
 
 FRONT, REAR = 0, 1
 
@@ -69,11 +81,40 @@ class WagonUnit:
     def initialize(self, t0: float, s0: float, v0: float):
         raise NotImplementedError
 
-    def do_step(self, h: float):
-        raise NotImplementedError
-
     def outputs(self) -> dict:
         raise NotImplementedError
+
+    def _on_step(self, t_solver: float):
+        """Per solver step, at its start (solver time; the model time is ``t_solver - self._shift``)."""
+        raise NotImplementedError
+
+    # the continuous solve ----------------------------------------------------------------------------------
+    def _start_solve(self, mbs, settings, t0: float):
+        """Start the one continuous Exudyn solve at ``t0``. Model time = solver time - ``_shift``: set_state
+        rewinds the model while the solve runs on, so user functions subtract ``_shift`` from their time."""
+        self._step = round(t0 / self.step_size)
+        self._shift_steps, self._shift = 0, 0.0
+        self.time = self._step * self.step_size
+        self._solver = CoroutineSolver(mbs, settings, self.step_size, self._on_step)
+        self._solver.start(t0)
+
+    def do_step(self, h: float):
+        n = self.check_steps(h)
+        self._step += n
+        self._solver.advance_to((self._step + self._shift_steps) * self.step_size)
+        self.time = self._step * self.step_size
+
+    def _rewind(self, step: int):
+        """After restoring a state of model step ``step``: map the running solve's time onto it."""
+        self._step = step
+        self.time = step * self.step_size
+        self._shift_steps = round(self._solver.time / self.step_size) - step
+        self._shift = self._shift_steps * self.step_size
+
+    def close(self):
+        if getattr(self, "_solver", None) is not None:
+            self._solver.stop()
+            self._solver = None
 
     def coupling_point_velocities(self) -> np.ndarray:
         """Velocities (2 ends, 2 components: along and across the track) [m/s] of the coupling points."""
@@ -83,6 +124,80 @@ class WagonUnit:
     def set_coupler_loads(self, front, rear):
         """Coupler forces over the next macro-step (see the module docstring for the form and signs)."""
         self.loads.set(self.time, front, rear)
+
+    # kinematic input -----------------------------------------------------------------------------------------
+    def connect(self, front: ConnectionType | None = None, rear: ConnectionType | None = None,
+                nominal_length: float = 0.0):
+        """Couple the front and/or rear end to a neighbour through connection law ``front``/``rear``.
+
+        ``nominal_length`` [m]: distance of the coupling points at which the connection is unloaded (0 when the
+        neighbour's coupling point is given where this wagon's own one sits at rest in the train).
+        """
+        self._links = [None, None]
+        for end, ct in ((FRONT, front), (REAR, rear)):
+            if ct is None:
+                continue
+            if not isinstance(ct, ConnectionType):
+                raise ModelError(f"connect: {type(ct).__name__} is not allowed for the {('front', 'rear')[end]} "
+                                 f"end; give an ltd_core.connection_laws.ConnectionType")
+            self._links[end] = ConnectionLaw(ct)
+        self._nominal = float(nominal_length)
+        self._neighbours = [None, None]
+
+    def set_neighbour_kinematics(self, front=None, rear=None):
+        """Neighbours' coupling points now: ``(s [m] along the track, v [m/s])`` per connected end."""
+        links = getattr(self, "_links", (None, None))
+        for end, kin in ((FRONT, front), (REAR, rear)):
+            name = ("front", "rear")[end]
+            if kin is None:
+                if links[end] is not None:
+                    raise ModelError(f"set_neighbour_kinematics: the {name} end is connected; give its (s, v)")
+                continue
+            if links[end] is None:
+                raise ModelError(f"set_neighbour_kinematics: the {name} end is not connected (call connect first)")
+            s, v = (float(x) for x in kin)
+            if not (np.isfinite(s) and np.isfinite(v)):
+                raise ModelError(f"set_neighbour_kinematics: {name} (s, v) = ({s}, {v}) is not allowed; finite values")
+            self._neighbours[end] = (self.time, s, v)
+
+    def _apply_neighbour_kinematics(self, t: float, s_c: float, v_c: float):
+        """Connection forces for the solver step starting at t from the carbody's arc position s_c [m] and
+        speed v_c [m/s]; set as constant loads over the step (called by the subclasses at every step)."""
+        links = getattr(self, "_links", None)
+        if links is None or (links[FRONT] is None and links[REAR] is None):
+            return
+        forces = [[0.0, 0.0], [0.0, 0.0]]
+        for end, sign in ((FRONT, 1.0), (REAR, -1.0)):
+            if links[end] is None:
+                continue
+            if self._neighbours[end] is None:
+                raise ModelError(f"wagon unit: the {('front', 'rear')[end]} end is connected but no neighbour "
+                                 f"kinematics were set (set_neighbour_kinematics)")
+            # The force is held over the step. Generalized-alpha balances forces at the step's end, so it is
+            # evaluated there, both coupling points predicted one step on: a spring then keeps its energy to
+            # 2e-5 over three periods (from the step's start or midpoint it gains 4 % or 2 % per second).
+            t0, s_n, v_n = self._neighbours[end]
+            h = self.step_size
+            s_n += v_n * (t + h - t0)
+            own = s_c + v_c * h + sign * self.coupling_offset
+            delta = sign * (s_n - own) - self._nominal            # extension positive at both ends
+            rate = sign * (v_n - v_c)
+            forces[end][0] = sign * links[end].update(delta, rate)  # tension pulls towards the neighbour
+        self.loads.set(t, [forces[FRONT]], [forces[REAR]])
+
+    def _links_state(self):
+        links = getattr(self, "_links", None)
+        if links is None:
+            return None
+        return ([None if k is None else k.get_state() for k in links], list(self._neighbours))
+
+    def _set_links_state(self, saved):
+        if saved is None:
+            return
+        states, self._neighbours = saved[0], list(saved[1])
+        for k, st in zip(self._links, states):
+            if k is not None:
+                k.set_state(st)
 
     def _account_power(self, t: float, dt: float):
         """Work of the coupler forces over the step starting at t: the power at the step start times dt.

@@ -31,7 +31,7 @@ from ltd_core.track_interp import interp_linear, point_and_tangent
 from wagon_exudyn import wagon_forces as wf
 from wagon_exudyn.contact_kernel import N_OUT, OUT
 from wagon_exudyn.parameters import G, WagonParameters, freight_wagon
-from wagon_exudyn.stepping import CoroutineSolver, quiet_settings
+from wagon_exudyn.stepping import quiet_settings, set_coordinates
 from wagon_exudyn.unit import FRONT, REAR, WagonUnit
 
 #: Wheel labels in output order: axle 1 right, axle 1 left, ... (DESIGN.md).
@@ -352,6 +352,9 @@ class DetailedWagon(WagonUnit):
             self._misc[10] = self.resistance(s_f + x_c, v_f + v_c)
         if self.speed is not None and self.coupler_force != 0.0:
             self._set_drive_coupler_loads(t, q)
+        if getattr(self, "_links", None) is not None:
+            self._apply_neighbour_kinematics(t, s_f + x_c, v_f + v_c)
+            self._loads_arr[:] = self.loads.coef
         self._account_power(t, self.step_size)
 
     def resistance(self, s: float, v: float) -> float:
@@ -413,10 +416,6 @@ class DetailedWagon(WagonUnit):
         self._frame[:] = (t0, s0, v0, 0.0)
         if self.speed is not None:
             self._misc[4:10] = (1.0, s0, t0, self.speed, 2.0e5, 2.0e5)    # 200 kN/m, 200 kN s/m
-        self._step = round(t0 / self.step_size)
-        # Model time = solver time - _shift: set_state rewinds the model, the continuous solve runs on.
-        self._shift_steps, self._shift = 0, 0.0
-        self.time = self._step * self.step_size
         self.coupler_work = 0.0
         ss = quiet_settings(self.step_size)
         # Measured on benchmark-curved's R = 200 m curve (benchmarks/wagon.py): the sparse solver and an earlier
@@ -424,15 +423,8 @@ class DetailedWagon(WagonUnit):
         ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
         ss.timeIntegration.newton.modifiedNewtonContractivity = 0.1
         self._settings = ss
-        self._solver = CoroutineSolver(self._mbs, ss, self.step_size, self._on_step)
-        self._solver.start(t0)
+        self._start_solve(self._mbs, ss, t0)
         return self
-
-    def do_step(self, h: float):
-        n = self.check_steps(h)
-        self._step += n
-        self._solver.advance_to((self._step + self._shift_steps) * self.step_size)
-        self.time = self._step * self.step_size
 
     def wheel_forces(self) -> np.ndarray:
         """Kernel outputs (8, N_OUT) of the 8 wheels at the current state (columns: contact_kernel.OUT)."""
@@ -477,6 +469,11 @@ class DetailedWagon(WagonUnit):
         vel[:, 1] += om * pos[:, 0]
         return vel
 
+    @property
+    def coupling_offset(self) -> float:
+        """Distance [m] from the carbody centre to each coupling point."""
+        return self.p.coupling_offset
+
     def coupling_point_velocities(self) -> np.ndarray:
         q, qt = self._body_state()
         v = self.v_carbody(q, qt)
@@ -491,24 +488,14 @@ class DetailedWagon(WagonUnit):
         sd = self._mbs.systemData
         return (np.array(sd.GetODE2Coordinates()), np.array(sd.GetODE2Coordinates_t()),
                 np.array(sd.GetAECoordinates()), self._frame.copy(), self.coupler_work,
-                self._step, self.loads.t0, self.loads.coef.copy())
+                self._step, self.loads.t0, self.loads.coef.copy(), self._links_state())
 
     def set_state(self, saved):
-        q, qt, ae, frame, w, step, lt0, lcoef = saved
-        sd = self._mbs.systemData
-        sd.SetODE2Coordinates(q)
-        sd.SetODE2Coordinates_t(qt)
-        sd.SetAECoordinates(ae)
+        q, qt, ae, frame, w, step, lt0, lcoef, links = saved
+        self._set_links_state(links)
+        set_coordinates(self._mbs, q, qt, ae)
         self._frame[:] = frame
-        self.coupler_work, self._step = w, step
+        self.coupler_work = w
         self.loads.set(lt0, lcoef[0], lcoef[1])
         self._loads_arr[:] = lcoef
-        self.time = step * self.step_size
-        solver_step = round(self._solver.time / self.step_size)
-        self._shift_steps = solver_step - step
-        self._shift = self._shift_steps * self.step_size
-
-    def close(self):
-        if self._solver is not None:
-            self._solver.stop()
-            self._solver = None
+        self._rewind(step)

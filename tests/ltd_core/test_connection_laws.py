@@ -121,3 +121,50 @@ def test_bad_connection_type_is_refused():
         ConnectionType("c", GEAR, slack=-0.01)
     with pytest.raises(ModelError, match="gears_in_series"):
         ConnectionType("c", GEAR, gears_in_series=0)
+
+
+def test_connection_law_object_follows_the_kernel_law():
+    """ConnectionLaw (one connection stepped from Python) against the kernel-form update above, with slack."""
+    from ltd_core.connection_laws import ConnectionLaw
+    ct = ConnectionType("c", GEAR, gears_in_series=2, slack=0.01)
+    t = np.linspace(0.0, 4.0, 4001)
+    delta = 0.09 * np.sin(2 * np.pi * 0.5 * t) * np.exp(-0.3 * t)
+    law = ConnectionLaw(ct)
+    got = np.array([law.update(d, 0.0) for d in delta])
+    ref = drive(ct, slack_deflection(delta, 0.005))
+    assert np.max(np.abs(got - ref)) < 1e-9 * np.max(np.abs(ref))
+    assert np.max(np.abs(ref)) > 3e5                      # the path reaches the gears' stiff part
+
+
+def test_connection_law_object_reproduces_the_ltd_trains_connections():
+    """Every vehicle of the benchmark train prescribed (oscillating about a steady run): the forces of its
+    couplers and drawbars from the compiled core equal those of ConnectionLaw objects fed the same deflections
+    and rates, step by step (damping included)."""
+    from ltd_core.connection_laws import ConnectionLaw
+    from ltd_core.train import LTDTrain
+    from scenarios.loader import load_scenario
+    sc = load_scenario("benchmark-straight")
+    train = LTDTrain(sc.consist, sc.track, sc.driver, dt=1e-3)
+    train.initialize(sc.front_position, speed=10.0)
+    n = sc.consist.n_vehicles
+    s0 = train.outputs()["position"]
+    phase = np.arange(n) * 1.3
+    laws = [ConnectionLaw(ct) for ct in sc.consist.connections]
+    amp, om = 0.03, 2 * np.pi * 0.7
+    worst, peak = 0.0, 0.0
+    for k in range(2000):
+        t = k * 1e-3
+        s = s0 + 10.0 * t + amp * np.sin(om * t + phase)
+        v = 10.0 + amp * om * np.cos(om * t + phase)
+        a = -amp * om * om * np.sin(om * t + phase)
+        train.set_prescribed_motion(np.arange(n), s, v, a)
+        f_ltd, _ = train.connection_forces_now()
+        o = train.outputs()
+        delta = o["connection_deflection"]
+        rate = o["velocity"][:-1] - o["velocity"][1:]
+        f_py = np.array([law.update(d, r) for law, d, r in zip(laws, delta, rate)])
+        worst = max(worst, float(np.max(np.abs(f_py - f_ltd))))
+        peak = max(peak, float(np.max(np.abs(f_ltd))))
+        train.do_step(1e-3)
+    assert peak > 2e5
+    assert worst < 1e-6 * peak
