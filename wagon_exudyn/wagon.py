@@ -209,15 +209,17 @@ class DetailedWagon(WagonUnit):
         self._misc = np.zeros(len(wf.MISC))
         self._misc[:4] = (self.rolling_radius(), RAIL_SPACING, p.coupling_offset,
                           p.coupler_height - p.carbody_cg_height)
+        self._misc[wf.MISC.index("spin_solve")] = 1.0
         self._frame = np.array([0.0, float(s0), float(v0), 0.0])
         self._loads_arr = np.zeros((2, 3, 2))
         self._wheels = np.zeros((8, N_OUT))
-        self._work = np.zeros((8, 10))
+        self._work = np.zeros((8, wf.N_WORK))
         self._f = np.zeros(wf.N_COORD)
         self._f1 = np.zeros(wf.N_COORD)
         self._jac = np.zeros((wf.N_COORD, wf.N_COORD))
         self._wheels_j = np.zeros((8, N_OUT))
-        self._work_j = np.zeros((8, 10))
+        self._work_j = np.zeros((8, wf.N_WORK))
+        self._wheels_o, self._work_o = np.zeros((8, N_OUT)), np.zeros((8, wf.N_WORK))
         cols = []
         for b in wf.WHEELSETS:
             cols += list(range(6 * b, 6 * b + 6))
@@ -429,8 +431,9 @@ class DetailedWagon(WagonUnit):
     def wheel_forces(self) -> np.ndarray:
         """Kernel outputs (8, N_OUT) of the 8 wheels at the current state (columns: contact_kernel.OUT)."""
         q, qt = self._body_state()
-        wf.generalized_forces(q, qt, self.time, *self._args(), self._f1, self._wheels_j, self._work_j)
-        return self._wheels_j.copy()
+        # own scratch: the solver's (and its spin-solve starts) stay untouched by output evaluations
+        wf.generalized_forces(q, qt, self.time, *self._args(), self._f1, self._wheels_o, self._work_o)
+        return self._wheels_o.copy()
 
     def outputs(self) -> dict:
         """The wagon now: ``time`` s; carbody ``s`` m (arc position), ``v`` m/s, ``a`` m/s^2 (along the track);

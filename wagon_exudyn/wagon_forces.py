@@ -20,10 +20,10 @@ Wheel-rail contact. For each wheelset the arc position under it is found by proj
 centre line (two Newton steps on ``ltd_core.track_interp.point_and_tangent``); its pose and velocity are
 transformed into the local track frame there (heading of the track, cant as a roll of the rail-top plane
 about the centre line), the contact kernel of :mod:`wagon_exudyn.contact_kernel` gives forces and moments,
-and they are transformed back. The wheelset spin is kinematic: ``V_x / r0`` about the axle, with V_x the
-wheelset's forward speed (the spin perturbation settles within milliseconds and is neglected, as in
-Wickens' and Klingel's wheelset models), so the moment about the axle is not applied; the axle boxes still
-sit on the wheelsets by revolute joints.
+and they are transformed back. The wheelset spin is not a coordinate but quasi-static: the spin perturbation
+settles within milliseconds (as in Wickens' and Klingel's wheelset models), so each wheelset spins at the rate
+where its creep forces' moment about the axle vanishes (secant steps from ``V_x / r0``, V_x its forward
+speed), and that moment is not applied; the axle boxes still sit on the wheelsets by revolute joints.
 
 Friction. Each side's wedge pair is the regularised Coulomb element of :mod:`wagon_exudyn.wedge_element`
 (friction proportional to the control-spring force, coefficient depending on the direction of motion),
@@ -58,7 +58,11 @@ FRIC = ("wedge_k", "wedge_p0", "mu_load", "mu_unload", "v_reg", "nest_y", "yaw_t
 BEARERS = ("k", "preload", "travel", "k_stop", "half_spacing", "plate_height")
 #: Layout of the ``misc`` parameter array.
 MISC = ("r0", "rail_spacing", "coupling_x", "coupling_z", "drive_on", "drive_s0", "drive_t0", "drive_v",
-        "drive_k", "drive_c", "resistance")
+        "drive_k", "drive_c", "resistance", "spin_solve")
+#: Columns of the ``work`` scratch array: the contact kernel's 10 state columns, then the wheelset's spin
+#: beyond V/r0 from its last spin solve (kept by the Jacobian's finite differences) and the slope of its
+#: axle moment over the spin there [N m s/rad] (the first Newton step of the next solve).
+N_WORK = 12
 
 
 @numba.njit(cache=True, inline="always")
@@ -98,6 +102,17 @@ def _add_moment(f, b, ang, m):
     g = _gmat(ang[b, 0], ang[b, 1])
     for j in range(3):
         f[6 * b + 3 + j] += g[0, j] * m[0] + g[1, j] * m[1] + g[2, j] * m[2]
+
+
+@numba.njit(cache=True)
+def _axle_moments(wheels, axle, col):
+    """Moment [N m] of each wheelset's contact forces about its axle (local direction in axle[:, :3])."""
+    for w in range(axle.shape[0]):
+        m = 0.0
+        for k in range(2):
+            for j in range(3):
+                m += wheels[2 * w + k, 3 + j] * axle[w, j]
+        axle[w, col] = m
 
 
 @numba.njit(cache=True)
@@ -144,7 +159,8 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
     """Generalized forces ``f`` (N_COORD,) of the generic element and the wheel outputs ``wheels`` (8, N_OUT).
 
     ``q, qt``: node coordinates (displacements from ``ref`` (19, 3) and Rxyz angles) and their rates. ``work``
-    (8, 10) is scratch for the contact state. Track arrays as :class:`ltd_core.track.TrackTables`.
+    (8, N_WORK) is scratch for the contact state (and the spins of the last solve). Track arrays as
+    :class:`ltd_core.track.TrackTables`.
     """
     nb = ref.shape[0]
     for i in range(f.shape[0]):
@@ -174,6 +190,7 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
     # --- wheel-rail contact ---------------------------------------------------------------------------------
     nws = 4
     rot = np.empty((nws, 2))         # psi, phi of each wheelset's local track frame
+    axle = np.empty((nws, 7))        # axle direction (local), spin, moments at two spins, V/r0
     for w in range(nws):
         b = WHEELSETS[w]
         s_w, lat, psi = track_under(pos[b, 0], pos[b, 1], s_f, ds, x_, y_, tx_, ty_)
@@ -209,10 +226,6 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
         wy = g[1, 0] * angt[b, 0] + g[1, 1] * angt[b, 1] + g[1, 2] * angt[b, 2]
         wz = g[2, 0] * angt[b, 0] + g[2, 1] * angt[b, 1] + g[2, 2] * angt[b, 2] + om
         v1x = cps * vax + sps * vay
-        spin = v1x / r0
-        wx += spin * ex
-        wy += spin * ey
-        wz += spin * ez
         v1y = -sps * vax + cps * vay
         w1x = cps * wx + sps * wy
         w1y = -sps * wx + cps * wy
@@ -221,6 +234,10 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
         # the roll rate relative to the plane and compensate the lateral velocity, so that the lateral
         # velocity of the wheel material at the contact (about r0 below the axle) is unchanged.
         phid = v1x * dphi_ds
+        # the spin (about the axle, local components e1x, e2y, e2z): solved below from V/r0, so that the
+        # forces are a function of the state alone; kept from the last solve in the Jacobian's differences
+        spin = v1x / r0 + (work[2 * w, 10] if misc[11] == 0.0 else 0.0)
+        axle[w, 6] = v1x / r0
         for k in range(2):
             i = 2 * w + k
             work[i, 0] = yl
@@ -230,14 +247,67 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
             work[i, 4] = v1x
             work[i, 5] = v1y * cph + vaz * sph + phid * r0
             work[i, 6] = -v1y * sph + vaz * cph
-            work[i, 7] = w1x - phid
-            work[i, 8] = w1y * cph + wz * sph
-            work[i, 9] = -w1y * sph + wz * cph
+            work[i, 7] = w1x - phid + spin * e1x
+            work[i, 8] = w1y * cph + wz * sph + spin * e2y
+            work[i, 9] = -w1y * sph + wz * cph + spin * e2z
+        axle[w, 0], axle[w, 1], axle[w, 2], axle[w, 3] = e1x, e2y, e2z, spin
+    # Spin equilibrium: the spin settles within milliseconds to where the creep forces' moment about the axle
+    # vanishes; with it held at V/r0 instead, a wheelset whose mean rolling radius differs from r0 (shifted
+    # in a curve) would push or brake the wagon by tens of kN. From V/r0, a Newton step with the last solve's
+    # slope, then secant steps until the moment is below 0.05 N m, at most six (the slope changes little from
+    # one evaluation to the next, so running usually takes two kernel calls; tested: 0.03 N m left of 46 kN m
+    # at V/r0 in a strongly perturbed state). The spin itself always starts from V/r0: starting from the last
+    # evaluation's spin, with a fixed number of steps, made the forces depend on the history of Newton's
+    # iterations, which then stalled. The Jacobian's finite differences keep the base evaluation's
+    # spin (misc spin_solve = 0), so that the forces they difference are smooth in the state.
+    # axle[:, 3] spin in the rows, [:, 4] its moment; [:, 5] the previous spin's moment, and the step to it
+    contact_forces(values, slopes, y0, dy, side, work, cparams, wheels)
+    _axle_moments(wheels, axle, 4)
+    step = np.empty(nws)
+    newton = True
+    for w in range(nws):
+        # first step: Newton with the last solve's slope if there is one, else a secant probe
+        if work[2 * w, 11] < 0.0:
+            step[w] = -axle[w, 4] / work[2 * w, 11]
+        else:
+            step[w] = 1e-3                           # rad/s, about 1e-4 of creep at 10 m/s
+            newton = False
+    for it in range(6 if misc[11] != 0.0 else 0):
+        for w in range(nws):
+            if it > 0 and step[w] != 0.0:
+                slope = (axle[w, 4] - axle[w, 5]) / step[w]
+                step[w] = -axle[w, 4] / slope if slope < 0.0 else 0.0    # secant on the moment
+                if slope < 0.0:
+                    work[2 * w, 11] = slope
+            # at most 1 % of creep a step: a nearly flat (saturated or lifted) moment stays sane
+            lim = 0.01 * abs(axle[w, 6]) + 0.01
+            step[w] = min(max(step[w], -lim), lim)
+            axle[w, 5] = axle[w, 4]
+            axle[w, 3] += step[w]
+            for k in range(2):
+                i = 2 * w + k
+                work[i, 7] += step[w] * axle[w, 0]
+                work[i, 8] += step[w] * axle[w, 1]
+                work[i, 9] += step[w] * axle[w, 2]
+        contact_forces(values, slopes, y0, dy, side, work, cparams, wheels)
+        _axle_moments(wheels, axle, 4)
+        if it > 0 or newton:
+            done = True
+            for w in range(nws):
+                if abs(axle[w, 4]) > 0.05:           # N m: 0.1 N at the rail
+                    done = False
+            if done:
+                break
+    for w in range(nws):
+        work[2 * w, 10] = work[2 * w + 1, 10] = axle[w, 3] - axle[w, 6]
+    for w in range(nws):
+        b = WHEELSETS[w]
+        a = _rxyz(ang[b, 0], ang[b, 1], ang[b, 2])
+        ex, ey = a[0, 1], a[1, 1]                    # axle direction in the frame
         # gyroscopic moment of the spin in the turning frame: -Omega e_z x (Iyy spin e_axle)
-        iy = inertia[b, 1] * spin
+        iy = inertia[b, 1] * axle[w, 3]
         mg = np.array([om * iy * ey, -om * iy * ex, 0.0])
         _add_moment(f, b, ang, mg)
-    contact_forces(values, slopes, y0, dy, side, work, cparams, wheels)
     for w in range(nws):
         b = WHEELSETS[w]
         psi, phi = rot[w, 0], rot[w, 1]
@@ -356,6 +426,8 @@ def jacobian(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, ca
             jac[i, j] = 0.0
     generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, cant, values, slopes,
                        y0, dy, side, cparams, fric, bearers, misc, loads_t0, loads, f0, wheels, work)
+    solve = misc[11]
+    misc[11] = 0.0
     for c in cols:
         for which in range(2):
             if which == 0:
@@ -375,3 +447,4 @@ def jacobian(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, ca
                 q[c] = old
             else:
                 qt[c] = old
+    misc[11] = solve

@@ -29,3 +29,32 @@ def test_mixed_run_file_plots_wheel_indices(tmp_path):
     assert main(["plot", str(out), "-o", str(figs)]) == 0
     names = {p.name for p in figs.iterdir()}
     assert {"mixed_vehicle_2_Y_Q.png", "mixed_vehicle_2_dQ_Q.png", "coupler_forces.png"} <= names
+
+
+def _within(s, starts, ends, margin):
+    """True where any arc position of ``s`` (n, k) lies within [start - margin, end + margin] of a range."""
+    return np.any((s[..., None] >= starts - margin) & (s[..., None] <= ends + margin), axis=-1).any(axis=-1)
+
+
+def test_detailed_wagons_on_the_curved_track_differ_most_where_they_run_through_curves():
+    """benchmark-curved, first 330 s (detailed wagon 2 runs through curve 1, R 1000 m, at 288-313 s): after
+    the start-up (slack take-up, t < 20 s) the coupler forces agree with the all-simplified run within 1 % of
+    the peak force; the 20 largest differences all fall while a detailed wagon runs through a curve, and while
+    one is on a transition the difference is on average more than 3 times that elsewhere."""
+    ref = cosim.run("benchmark-curved", t_end=330.0)
+    mix = cosim.run("benchmark-curved", t_end=330.0, detailed=[2, 26], macro_step=0.002)
+    f0, f1 = ref.connections["force"], mix.connections["force"]
+    peak = np.abs(f0).max()
+    late = ref.time > 20.0
+    diff = np.abs(f1 - f0).max(axis=1)[late]
+    assert diff.max() < 0.01 * peak
+    s = ref.vehicles["position"][late][:, [2, 26]]
+    tr = ref.track
+    in_curve = _within(s, np.asarray(tr["curve_start"]), np.asarray(tr["curve_end"]), 50.0)
+    on_transition = _within(s, np.asarray(tr["transition_start"]), np.asarray(tr["transition_end"]), 50.0)
+    top = np.argsort(diff)[::-1][:20]
+    assert in_curve[top].all()
+    assert diff[on_transition].mean() > 3.0 * diff[~on_transition].mean()
+    for i in (2, 26):
+        g = mix.groups[f"detailed/vehicle_{i}"]
+        assert np.nanmax(np.abs(g["dQ_Q"])) < 0.6       # within EN 14363's limit on this gentle curve

@@ -4,11 +4,12 @@ import math
 
 import numpy as np
 import pytest
-from scipy.optimize import minimize_scalar
+from scipy.optimize import brentq, minimize_scalar
 from scipy.spatial.transform import Rotation
 
 from ltd_core.track import Section, Track
 from wagon_exudyn import wagon_forces as wf
+from wagon_exudyn.contact_kernel import contact_forces_reference
 from wagon_exudyn.wagon import RAIL_SPACING, DetailedWagon
 
 RADIUS, CANT, V = 300.0, 0.1, 15.0
@@ -62,12 +63,13 @@ def test_wheelset_states_against_numpy(wagon):
     independent numpy computation: exact centre line, scipy rotations, omega from differentiated rotations."""
     q, qt = _state(wagon)
     t = wagon.time
-    f, wheels, work = np.zeros(wf.N_COORD), np.zeros((8, 12)), np.zeros((8, 10))
+    f, wheels, work = np.zeros(wf.N_COORD), np.zeros((8, 12)), np.zeros((8, wf.N_WORK))
     wf.generalized_forces(q, qt, t, *wagon._args(), f, wheels, work)
     track = wagon.track
     s_f, v_f = wagon._frame_at(t)
     x0, y0, h0 = (float(a) for a in track.centre_line(s_f))
     om = float(track.curvature(s_f)) * v_f
+    moments_at_v_over_r0 = []
     for w, b in enumerate(wf.WHEELSETS):
         r = wagon._ref[b] + q[6 * b:6 * b + 3]
         ang, angt = q[6 * b + 3:6 * b + 6], qt[6 * b + 3:6 * b + 6]
@@ -87,16 +89,36 @@ def test_wheelset_states_against_numpy(wagon):
         omega = np.array([wsk[2, 1], wsk[0, 2], wsk[1, 0]]) + [0.0, 0.0, om]
         vabs = np.array([v_f - om * r[1], om * r[0], 0.0]) + qt[6 * b:6 * b + 3]
         v_loc = local.inv().apply(vabs)
-        spin = Rotation.from_euler("Z", psi).inv().apply(vabs)[0] / wagon.rolling_radius()
-        w_loc = local.inv().apply(omega + spin * body.apply([0.0, 1.0, 0.0]))
+        w_nospin = local.inv().apply(omega)
         # roll rate relative to the rail-top plane turning under the moving wheelset, lateral velocity
         # compensated at r0 below the axle (see wagon_forces): on the clothoid dphi/ds = -(CANT/60)/(s cos phi)
         phid = v_loc[0] * -(CANT / 60.0) / (RAIL_SPACING * math.cos(phi))
         v_loc[1] += phid * wagon.rolling_radius()
-        w_loc[0] -= phid
-        ref = np.array([pos[1], pos[2], math.asin(axle[2]), math.atan2(-axle[0], axle[1]), *v_loc, *w_loc])
+        w_nospin[0] -= phid
+        head = [pos[1], pos[2], math.asin(axle[2]), math.atan2(-axle[0], axle[1]), *v_loc]
+
+        def rows(spin):
+            return np.array([head + list(w_nospin + spin * axle)] * 2)
+
+        def axle_moment(spin):          # the creep forces' moment about the axle, numpy oracle of the kernel
+            out = contact_forces_reference(wagon.table, wagon._side[2 * w:2 * w + 2], rows(spin), wagon._cparams)
+            return float(np.sum(out[:, 3:6] @ axle))
+        # quasi-static spin: where that moment vanishes (the kernel takes secant steps from v / r0)
+        spin0 = Rotation.from_euler("Z", psi).inv().apply(vabs)[0] / wagon.rolling_radius()
+        spin = brentq(axle_moment, 0.99 * spin0, 1.01 * spin0, xtol=1e-12)
+        ref = rows(spin)[0]
         for row in (2 * w, 2 * w + 1):
-            assert np.allclose(work[row], ref, rtol=1e-8, atol=1e-8), (w, work[row] - ref)
+            assert np.allclose(work[row, :7], ref[:7], rtol=1e-8, atol=1e-8), (w, work[row] - ref)
+        # the kernel's spin: the rows' rates along the axle beyond the spin-free ones
+        spin_k = float((work[2 * w, 7:10] - w_nospin) @ axle)
+        assert np.allclose(work[2 * w, 7:10], w_nospin + spin_k * axle, rtol=1e-8, atol=1e-8)
+        # its moment about the axle is what the spin equilibrium leaves: 1 N m (2 N of longitudinal force at
+        # the rail) against up to 46 kN m at v / r0 in this perturbed state (0.03 N m measured)
+        m0, mk = axle_moment(spin0), axle_moment(spin_k)
+        assert abs(mk) < 1.0, (w, m0, mk)
+        assert abs(spin_k - spin) < 1e-6 * spin
+        moments_at_v_over_r0.append(abs(m0))
+    assert max(moments_at_v_over_r0) > 1e4
 
 
 def test_dalembert_force_of_a_body_carried_by_the_frame_on_the_arc():
@@ -107,7 +129,7 @@ def test_dalembert_force_of_a_body_carried_by_the_frame_on_the_arc():
     w._frame[:] = (0.0, 400.0, V, 0.0)
     q = np.zeros(wf.N_COORD)
     qt = np.zeros(wf.N_COORD)
-    f, wheels, work = np.zeros(wf.N_COORD), np.zeros((8, 12)), np.zeros((8, 10))
+    f, wheels, work = np.zeros(wf.N_COORD), np.zeros((8, 12)), np.zeros((8, wf.N_WORK))
     wf.generalized_forces(q, qt, 0.0, *w._args(), f, wheels, work)
     m = w._mass[wf.CARBODY]
     assert f[1] == pytest.approx(-m * V * V / RADIUS, rel=1e-9)
@@ -115,14 +137,26 @@ def test_dalembert_force_of_a_body_carried_by_the_frame_on_the_arc():
 
 
 def test_jacobian_against_central_differences(wagon):
+    """The element's Jacobian: forward differences with the wheelsets' spins frozen at the base evaluation's
+    (documented in wagon_forces) against central differences of the same frozen-spin forces."""
     q, qt = _state(wagon)
     t = wagon.time
     args = wagon._args()
     n = wf.N_COORD
     jac = np.zeros((n, n))
-    scratch = (np.zeros(n), np.zeros(n), np.zeros((8, 12)), np.zeros((8, 10)))
+    scratch = (np.zeros(n), np.zeros(n), np.zeros((8, 12)), np.zeros((8, wf.N_WORK)))
     wf.jacobian(q.copy(), qt.copy(), t, *args, wagon._cols, 1.0, 0.0, jac, *scratch)
     f_p, f_m = np.zeros(n), np.zeros(n)
+    misc = wagon._misc
+    solve = wf.MISC.index("spin_solve")
+    misc[solve] = 0.0                   # scratch[3] holds the base evaluation's spins: keep them
+    try:
+        _central_columns(wagon, q, qt, t, args, jac, scratch, f_p, f_m, n)
+    finally:
+        misc[solve] = 1.0
+
+
+def _central_columns(wagon, q, qt, t, args, jac, scratch, f_p, f_m, n):
     for c in wagon._cols[::5]:
         dq = np.zeros(n)
         h = 1e-7
