@@ -210,6 +210,7 @@ class DetailedWagon(WagonUnit):
         self._misc[:4] = (self.rolling_radius(), RAIL_SPACING, p.coupling_offset,
                           p.coupler_height - p.carbody_cg_height)
         self._misc[wf.MISC.index("spin_solve")] = 1.0
+        self._misc[wf.MISC.index("spin_solve_jacobian")] = 0.0
         self._frame = np.array([0.0, float(s0), float(v0), 0.0])
         self._loads_arr = np.zeros((2, 3, 2))
         self._wheels = np.zeros((8, N_OUT))

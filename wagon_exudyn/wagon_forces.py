@@ -58,11 +58,12 @@ FRIC = ("wedge_k", "wedge_p0", "mu_load", "mu_unload", "v_reg", "nest_y", "yaw_t
 BEARERS = ("k", "preload", "travel", "k_stop", "half_spacing", "plate_height")
 #: Layout of the ``misc`` parameter array.
 MISC = ("r0", "rail_spacing", "coupling_x", "coupling_z", "drive_on", "drive_s0", "drive_t0", "drive_v",
-        "drive_k", "drive_c", "resistance", "spin_solve")
+        "drive_k", "drive_c", "resistance", "spin_solve", "spin_solve_jacobian")
 #: Columns of the ``work`` scratch array: the contact kernel's 10 state columns, then the wheelset's spin
-#: beyond V/r0 from its last spin solve (kept by the Jacobian's finite differences) and the slope of its
-#: axle moment over the spin there [N m s/rad] (the first Newton step of the next solve).
-N_WORK = 12
+#: beyond V/r0 from its last spin solve (kept by the Jacobian's finite differences).
+N_WORK = 11
+#: Secant steps of the spin solve (a fixed number: the forces must be a smooth function of the state).
+N_SPIN_STEPS = 4
 
 
 @numba.njit(cache=True, inline="always")
@@ -96,12 +97,14 @@ def _gmat(ax, ay):
     return g
 
 
-@numba.njit(cache=True)
-def _add_moment(f, b, ang, m):
-    """Add a moment m (frame axes) on body b to the generalized forces of its angles: G^T m."""
-    g = _gmat(ang[b, 0], ang[b, 1])
-    for j in range(3):
-        f[6 * b + 3 + j] += g[0, j] * m[0] + g[1, j] * m[1] + g[2, j] * m[2]
+@numba.njit(cache=True, inline="always")
+def _add_moment(f, b, ang, mx, my, mz):
+    """Add a moment (mx, my, mz) (frame axes) on body b to the generalized forces of its angles: G^T m."""
+    cx, sx, cy, sy = math.cos(ang[b, 0]), math.sin(ang[b, 0]), math.cos(ang[b, 1]), math.sin(ang[b, 1])
+    # G = [e_x, Rx e_y, Rx Ry e_z] (see _gmat)
+    f[6 * b + 3] += mx
+    f[6 * b + 4] += cx * my + sx * mz
+    f[6 * b + 5] += sy * mx - sx * cy * my + cx * cy * mz
 
 
 @numba.njit(cache=True)
@@ -191,6 +194,7 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
     nws = 4
     rot = np.empty((nws, 2))         # psi, phi of each wheelset's local track frame
     axle = np.empty((nws, 7))        # axle direction (local), spin, moments at two spins, V/r0
+    fml = np.empty((2, 3))           # force and moment of a wheelset's contacts
     for w in range(nws):
         b = WHEELSETS[w]
         s_w, lat, psi = track_under(pos[b, 0], pos[b, 1], s_f, ds, x_, y_, tx_, ty_)
@@ -253,35 +257,24 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
         axle[w, 0], axle[w, 1], axle[w, 2], axle[w, 3] = e1x, e2y, e2z, spin
     # Spin equilibrium: the spin settles within milliseconds to where the creep forces' moment about the axle
     # vanishes; with it held at V/r0 instead, a wheelset whose mean rolling radius differs from r0 (shifted
-    # in a curve) would push or brake the wagon by tens of kN. From V/r0, a Newton step with the last solve's
-    # slope, then secant steps until the moment is below 0.05 N m, at most six (the slope changes little from
-    # one evaluation to the next, so running usually takes two kernel calls; tested: 0.03 N m left of 46 kN m
-    # at V/r0 in a strongly perturbed state). The spin itself always starts from V/r0: starting from the last
-    # evaluation's spin, with a fixed number of steps, made the forces depend on the history of Newton's
-    # iterations, which then stalled. The Jacobian's finite differences keep the base evaluation's
-    # spin (misc spin_solve = 0), so that the forces they difference are smooth in the state.
+    # in a curve) would push or brake the wagon by tens of kN. N_SPIN_STEPS secant steps on the moment from
+    # V/r0 (the first exact while the creep is linear; tested: under 1 % of the moment at V/r0 left in a
+    # strongly perturbed state). Always from V/r0 and a fixed number: with a start from the last
+    # evaluation's spin, or a tolerance test, the forces depend on the history of Newton's iterations or jump,
+    # and Newton stalls (a start on a canted R 200 m curve failed). The Jacobian's finite differences keep the
+    # base evaluation's spin (misc spin_solve_jacobian = 0), so that the forces they difference are smooth.
     # axle[:, 3] spin in the rows, [:, 4] its moment; [:, 5] the previous spin's moment, and the step to it
     contact_forces(values, slopes, y0, dy, side, work, cparams, wheels)
     _axle_moments(wheels, axle, 4)
-    step = np.empty(nws)
-    newton = True
-    for w in range(nws):
-        # first step: Newton with the last solve's slope if there is one, else a secant probe
-        if work[2 * w, 11] < 0.0:
-            step[w] = -axle[w, 4] / work[2 * w, 11]
-        else:
-            step[w] = 1e-3                           # rad/s, about 1e-4 of creep at 10 m/s
-            newton = False
-    for it in range(6 if misc[11] != 0.0 else 0):
+    step = np.full(nws, 1e-3)                        # rad/s: a first secant, about 1e-4 of creep at 10 m/s
+    for it in range(N_SPIN_STEPS if misc[11] != 0.0 else 0):
         for w in range(nws):
             if it > 0 and step[w] != 0.0:
                 slope = (axle[w, 4] - axle[w, 5]) / step[w]
                 step[w] = -axle[w, 4] / slope if slope < 0.0 else 0.0    # secant on the moment
-                if slope < 0.0:
-                    work[2 * w, 11] = slope
-            # at most 1 % of creep a step: a nearly flat (saturated or lifted) moment stays sane
-            lim = 0.01 * abs(axle[w, 6]) + 0.01
-            step[w] = min(max(step[w], -lim), lim)
+                # at most 1 % of creep a step: a nearly flat (saturated or lifted) moment stays sane
+                lim = 0.01 * abs(axle[w, 6]) + 0.01
+                step[w] = min(max(step[w], -lim), lim)
             axle[w, 5] = axle[w, 4]
             axle[w, 3] += step[w]
             for k in range(2):
@@ -291,13 +284,6 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
                 work[i, 9] += step[w] * axle[w, 2]
         contact_forces(values, slopes, y0, dy, side, work, cparams, wheels)
         _axle_moments(wheels, axle, 4)
-        if it > 0 or newton:
-            done = True
-            for w in range(nws):
-                if abs(axle[w, 4]) > 0.05:           # N m: 0.1 N at the rail
-                    done = False
-            if done:
-                break
     for w in range(nws):
         work[2 * w, 10] = work[2 * w + 1, 10] = axle[w, 3] - axle[w, 6]
     for w in range(nws):
@@ -306,24 +292,20 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
         ex, ey = a[0, 1], a[1, 1]                    # axle direction in the frame
         # gyroscopic moment of the spin in the turning frame: -Omega e_z x (Iyy spin e_axle)
         iy = inertia[b, 1] * axle[w, 3]
-        mg = np.array([om * iy * ey, -om * iy * ex, 0.0])
-        _add_moment(f, b, ang, mg)
+        _add_moment(f, b, ang, om * iy * ey, -om * iy * ex, 0.0)
     for w in range(nws):
         b = WHEELSETS[w]
         psi, phi = rot[w, 0], rot[w, 1]
         cps, sps, cph, sph = math.cos(psi), math.sin(psi), math.cos(phi), math.sin(phi)
-        fl = np.zeros(3)
-        ml = np.zeros(3)
-        for k in range(2):
-            for j in range(3):
-                fl[j] += wheels[2 * w + k, j]
-                ml[j] += wheels[2 * w + k, 3 + j]
-        # spin is kinematic: remove the moment about the axle (local axle direction from the state)
-        roll, yaw = work[2 * w, 2], work[2 * w, 3]
-        el = np.array([-math.sin(yaw) * math.cos(roll), math.cos(yaw) * math.cos(roll), math.sin(roll)])
-        me = ml[0] * el[0] + ml[1] * el[1] + ml[2] * el[2]
+        fl = fml[0]
+        ml = fml[1]
         for j in range(3):
-            ml[j] -= me * el[j]
+            fl[j] = wheels[2 * w, j] + wheels[2 * w + 1, j]
+            ml[j] = wheels[2 * w, 3 + j] + wheels[2 * w + 1, 3 + j]
+        # the spin is not a coordinate: remove what is left of the moment about the axle (local direction)
+        me = ml[0] * axle[w, 0] + ml[1] * axle[w, 1] + ml[2] * axle[w, 2]
+        for j in range(3):
+            ml[j] -= me * axle[w, j]
         # back to the frame: +phi about x, then +psi about z
         for vec_is_force in range(2):
             v = fl if vec_is_force == 0 else ml
@@ -337,7 +319,7 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
                 f[6 * b + 1] += gy
                 f[6 * b + 2] += vz
             else:
-                _add_moment(f, b, ang, np.array([gx, gy, vz]))
+                _add_moment(f, b, ang, gx, gy, vz)
 
     # --- friction wedges: vertical, between bolster end and side frame ------------------------------------
     kc, p0, mul, muu, vreg, yn = fric[0], fric[1], fric[2], fric[3], fric[4], fric[5]
@@ -359,15 +341,19 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
         bb = BOLSTERS[bi]
         ab = _rxyz(ang[bb, 0], ang[bb, 1], ang[bb, 2])
         for y_side in (-yb, yb):
-            # the bearer point in the reference configuration, relative to each body's centre
-            rc = np.array([ref[bb, 0] - ref[CARBODY, 0], y_side, hp - ref[CARBODY, 2]])
-            rb = np.array([0.0, y_side, hp - ref[bb, 2]])
-            wc = ac @ rc
-            wb = ab @ rb
+            # the bearer point in the reference configuration, relative to each body's centre, turned
+            rcx, rcy, rcz = ref[bb, 0] - ref[CARBODY, 0], y_side, hp - ref[CARBODY, 2]
+            rbz = hp - ref[bb, 2]
+            wc0 = ac[0, 0] * rcx + ac[0, 1] * rcy + ac[0, 2] * rcz
+            wc1 = ac[1, 0] * rcx + ac[1, 1] * rcy + ac[1, 2] * rcz
+            wc2 = ac[2, 0] * rcx + ac[2, 1] * rcy + ac[2, 2] * rcz
+            wb0 = ab[0, 1] * y_side + ab[0, 2] * rbz
+            wb1 = ab[1, 1] * y_side + ab[1, 2] * rbz
+            wb2 = ab[2, 1] * y_side + ab[2, 2] * rbz
             nx, ny, nz = ab[0, 2], ab[1, 2], ab[2, 2]
             # compression: the bolster's point pushed into the carbody's along the normal
-            d = (nx * (pos[bb, 0] + wb[0] - pos[CARBODY, 0] - wc[0]) + ny * (pos[bb, 1] + wb[1] - pos[CARBODY, 1]
-                 - wc[1]) + nz * (pos[bb, 2] + wb[2] - pos[CARBODY, 2] - wc[2]))
+            d = (nx * (pos[bb, 0] + wb0 - pos[CARBODY, 0] - wc0) + ny * (pos[bb, 1] + wb1 - pos[CARBODY, 1] - wc1)
+                 + nz * (pos[bb, 2] + wb2 - pos[CARBODY, 2] - wc2))
             fb = side_bearer_force(d, kb, pb, tb_, ks)
             fx, fy, fz = fb * nx, fb * ny, fb * nz
             f[6 * CARBODY + 0] += fx
@@ -376,10 +362,8 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
             f[6 * bb + 0] -= fx
             f[6 * bb + 1] -= fy
             f[6 * bb + 2] -= fz
-            _add_moment(f, CARBODY, ang, np.array([wc[1] * fz - wc[2] * fy, wc[2] * fx - wc[0] * fz,
-                                                   wc[0] * fy - wc[1] * fx]))
-            _add_moment(f, bb, ang, np.array([-(wb[1] * fz - wb[2] * fy), -(wb[2] * fx - wb[0] * fz),
-                                              -(wb[0] * fy - wb[1] * fx)]))
+            _add_moment(f, CARBODY, ang, wc1 * fz - wc2 * fy, wc2 * fx - wc0 * fz, wc0 * fy - wc1 * fx)
+            _add_moment(f, bb, ang, -(wb1 * fz - wb2 * fy), -(wb2 * fx - wb0 * fz), -(wb0 * fy - wb1 * fx))
 
     # --- yaw friction of side bearers and centre bowl ------------------------------------------------------
     tmax, wreg = fric[6], fric[7]
@@ -406,7 +390,7 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
         fy = math.sin(psi) * fl_ + math.cos(psi) * ft_
         f[0] += fx
         f[1] += fy
-        _add_moment(f, CARBODY, ang, np.array([-rz * fy, rz * fx, rx * fy - ry * fx]))
+        _add_moment(f, CARBODY, ang, -rz * fy, rz * fx, rx * fy - ry * fx)
     if misc[4] != 0.0:
         s_target = misc[5] + misc[7] * (t - misc[6])
         s_c = s_f + pos[CARBODY, 0]
@@ -427,7 +411,7 @@ def jacobian(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, ca
     generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, cant, values, slopes,
                        y0, dy, side, cparams, fric, bearers, misc, loads_t0, loads, f0, wheels, work)
     solve = misc[11]
-    misc[11] = 0.0
+    misc[11] = misc[12]
     for c in cols:
         for which in range(2):
             if which == 0:
