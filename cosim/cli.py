@@ -84,8 +84,6 @@ def write_wagon_run(path, sc, run, **attrs):
     vehicle, no connections, its wheel forces and indices in ``detailed/vehicle_0``."""
     import numpy as np
     from cosim.results import ResultsWriter, register_dataset
-    register_dataset("detailed/vehicle_*/Y_Q_2m", "1", "derailment quotient Y/Q, 2 m sliding mean (EN 14363)",
-                     ("time", "wheel"))
     register_dataset("detailed/vehicle_*/position", "m", "carbody position along the track", ("time",))
     n = len(run.time)
     p = run.parameters

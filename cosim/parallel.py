@@ -110,6 +110,9 @@ class ProcessUnit:
     def outputs(self):
         return dict(self._outputs)
 
+    def take_y_q_2m_peak(self):
+        return self._call("take_y_q_2m_peak")
+
     def get_state(self):
         return self._call("get_state")
 

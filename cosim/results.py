@@ -86,6 +86,8 @@ _REGISTRY: dict[str, tuple[str, str, tuple[str, ...]]] = {
     "detailed/vehicle_*/wheel_Y": ("N", "lateral wheel-rail force Y", ("time", "wheel")),
     "detailed/vehicle_*/Y_Q": ("1", "derailment quotient Y/Q", ("time", "wheel")),
     "detailed/vehicle_*/dQ_Q": ("1", "wheel unloading dQ/Q", ("time", "wheel")),
+    "detailed/vehicle_*/Y_Q_2m": ("1", "derailment quotient Y/Q, 2 m sliding mean (EN 14363); in a train run "
+                                  "the largest since the previous sample", ("time", "wheel")),
     "detailed/vehicle_*/track_shift_force": ("N", "track shift force (sum of Y) per axle", ("time", "axle")),
     "cosim/macro_step": ("s", "macro-step size", ("time",)),
     "cosim/iterations": ("1", "coupling iterations of the macro-step", ("time",)),

@@ -96,7 +96,7 @@ def _peaks_per_curve(res, key):
         if not g.startswith("detailed/") or key not in data:
             continue
         pos = data.get("carbody_position")
-        values = np.abs(data[key])
+        values = np.abs(np.nan_to_num(data[key], nan=0.0))       # NaN: no sample (a lifted wheel, t = 0)
         wheels = str(res.group_attrs.get(g, {}).get("wheels", "")).split() or [str(i) for i in range(values.shape[1])]
         for num, a, b in zip(curves["curve_number"], curves["curve_start"], curves["curve_end"]):
             sel = (pos >= a) & (pos <= b) if pos is not None else slice(None)
@@ -123,7 +123,7 @@ def summary_row(path) -> dict:
            "status": "done" if res.complete else "incomplete", "peak_tension_kN": float(f.max()) / 1e3,
            "peak_tension_connection": labels[jt], "peak_compression_kN": float(f.min()) / 1e3,
            "peak_compression_connection": labels[jc], "wall_time_s": wall, "error": ""}
-    for key, name in (("Y_Q", "Y_Q"), ("dQ_Q", "dQ_Q")):
+    for key, name in (("Y_Q", "Y_Q"), ("Y_Q_2m", "Y_Q_2m"), ("dQ_Q", "dQ_Q")):
         for where, (val, wheel) in _peaks_per_curve(res, key).items():
             row[f"peak_{name}_{where}"] = val
             row[f"peak_{name}_{where}_wheel"] = wheel

@@ -50,6 +50,56 @@ def sliding_mean(s, values, window: float = 2.0) -> np.ndarray:
     return out
 
 
+class SlidingMean:
+    """The mean of :func:`sliding_mean` computed online, one sample at a time (a wagon's time loop).
+
+    ``push(s, v)`` adds a sample at position ``s`` [m] (non-decreasing) and returns the mean of ``v`` over the
+    last ``window`` metres, the same trapezoidal mean as :func:`sliding_mean` over all samples so far.
+    :meth:`take_peak` returns the largest mean (per component) since the previous call and starts a new one.
+    """
+
+    def __init__(self, n: int, window: float = 2.0):
+        from collections import deque
+        self.window = float(window)
+        self._pts = deque()                    # (s, v, area of the trapezoid ending here)
+        self._area = np.zeros(n)               # integral over the retained span
+        self._s0 = None
+        self._peak = np.full(n, -np.inf)
+
+    def push(self, s: float, v) -> np.ndarray:
+        v = np.asarray(v, float)
+        pts = self._pts
+        if not pts:
+            self._s0 = s
+            pts.append((s, v, np.zeros_like(v)))
+            mean = v.copy()
+        else:
+            s1, v1, _ = pts[-1]
+            seg = 0.5 * (v + v1) * (s - s1)
+            pts.append((s, v, seg))
+            self._area = self._area + seg
+            lo = s - self.window
+            # drop whole segments below the window's lower edge (keep the one it cuts)
+            while len(pts) > 2 and pts[1][0] <= lo:
+                self._area = self._area - pts[1][2]
+                pts.popleft()
+            if s - self._s0 <= self.window:
+                length = s - self._s0
+                mean = v.copy() if length <= 0 else self._area / length
+            else:
+                (sa, va, _), (sb, vb, segb) = pts[0], pts[1]
+                f = (lo - sa) / (sb - sa)
+                v_lo = va + f * (vb - va)
+                cut = 0.5 * (va + v_lo) * (lo - sa)          # the part of the first segment below lo
+                mean = (self._area - cut) / self.window
+        self._peak = np.fmax(self._peak, mean)
+        return mean
+
+    def take_peak(self) -> np.ndarray:
+        peak, self._peak = self._peak, np.full_like(self._peak, -np.inf)
+        return np.where(np.isfinite(peak), peak, np.nan)
+
+
 class DerailmentMonitor:
     """Checks each output sample of a wagon; raises :class:`InstabilityError` on wheel climb (2 m mean of
     Y/Q of a flanging wheel beyond Nadal's limit), wheel lift (Q <= 0 while the wheel or the other wheel of

@@ -30,6 +30,7 @@ from ltd_core.resistance import CURVING_N_PER_KG_M, V_REST, davis_coefficients
 from ltd_core.track_interp import interp_linear, point_and_tangent
 from wagon_exudyn import wagon_forces as wf
 from wagon_exudyn.contact_kernel import N_OUT, OUT
+from wagon_exudyn.indices import SlidingMean
 from wagon_exudyn.parameters import G, WagonParameters, freight_wagon
 from wagon_exudyn.stepping import quiet_settings, set_coordinates
 from wagon_exudyn.unit import FRONT, REAR, WagonUnit
@@ -351,6 +352,10 @@ class DetailedWagon(WagonUnit):
         # stays within metres of the origin whatever the train does.
         x_c, v_c = q[0], qt[0]
         self._frame[:] = (t, s_f, v_f, 1.0 * x_c + 2.0 * v_c)
+        # EN 14363's 2 m sliding mean of Y/Q, online: the wheel forces of the step just finished (the solver's
+        # last evaluation) against the distance run (a lifted wheel counts as Y/Q = 0)
+        qw, yw = self._wheels[:, _Q], self._wheels[:, _Y]
+        self._yq_2m.push(s_f + x_c, np.where(qw > 0.0, yw / np.where(qw > 0.0, qw, 1.0), 0.0))
         if self.use_resistance:
             self._misc[10] = self.resistance(s_f + x_c, v_f + v_c)
         if self.speed is not None and self.coupler_force != 0.0:
@@ -420,6 +425,7 @@ class DetailedWagon(WagonUnit):
         if self.speed is not None:
             self._misc[4:10] = (1.0, s0, t0, self.speed, 2.0e5, 2.0e5)    # 200 kN/m, 200 kN s/m
         self.coupler_work = 0.0
+        self._yq_2m = SlidingMean(8, 2.0)
         ss = quiet_settings(self.step_size)
         # Measured on benchmark-curved's R = 200 m curve (benchmarks/wagon.py): the sparse solver and an earlier
         # Jacobian update when modified Newton contracts slowly (flange contact) cut the cost by 30 %.
@@ -463,6 +469,11 @@ class DetailedWagon(WagonUnit):
                 "coupler_force": self.loads.at(self.time), "resistance": float(self._misc[10]),
                 "flange_force": wheels[:, _NFL], "clamped": wheels[:, _CLAMP],
                 "lateral": q[1::6][list(wf.WHEELSETS)].copy()}
+
+    def take_y_q_2m_peak(self) -> np.ndarray:
+        """Largest 2 m sliding mean of Y/Q per wheel (EN 14363; order :data:`WHEELS`) since the previous call,
+        from every solver step (the output samples of a train run are too far apart for a 2 m window)."""
+        return self._yq_2m.take_peak()
 
     def _absolute_velocities(self, q, qt, v_f):
         """Absolute velocities (19, 3) [m/s] of the bodies' centres in the frame axes."""

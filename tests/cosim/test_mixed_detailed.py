@@ -25,6 +25,14 @@ def test_mixed_run_file_plots_wheel_indices(tmp_path):
     out = tmp_path / "mixed.h5"
     assert main(["run", "benchmark-curved", "--detailed", "2", "--t-end", "2", "--macro-step", "0.005",
                  "-o", str(out), "-q"]) == 0
+    import h5py
+    with h5py.File(out) as f:
+        g = f["detailed/vehicle_2"]
+        yq2 = g["Y_Q_2m"][()]
+        # the peak 2 m mean of Y/Q over each output interval (none before the first: NaN at t = 0)
+        assert yq2.shape == g["Y_Q"].shape and np.all(np.isnan(yq2[0]))
+        assert np.all(np.isfinite(yq2[1:])) and np.all(np.abs(yq2[1:]) < 1.0)
+        assert g["Y_Q_2m"].attrs["units"] == "1"
     figs = tmp_path / "figs"
     assert main(["plot", str(out), "-o", str(figs)]) == 0
     names = {p.name for p in figs.iterdir()}

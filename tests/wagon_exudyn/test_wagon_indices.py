@@ -58,3 +58,17 @@ def test_wedge_element_loop_dissipation_and_asymmetry():
     assert wedge_force(0.0, -0.1, k, p0, mul, muu, vreg) == pytest.approx(mul * p0)
     assert wedge_force(0.0, 0.1, k, p0, mul, muu, vreg) == pytest.approx(-muu * p0)
     assert wedge_force(1.0, -0.1, k, p0, mul, muu, vreg) == 0.0           # spring fully unloaded
+
+
+def test_online_sliding_mean_equals_the_offline_one():
+    from wagon_exudyn.indices import SlidingMean, sliding_mean
+    rng = np.random.default_rng(3)
+    s = np.cumsum(rng.uniform(0.005, 0.04, 800))
+    v = np.stack([np.sin(s), np.cos(3 * s) + 0.1 * rng.normal(size=s.size)], axis=1)
+    ref = sliding_mean(s, v, 2.0)
+    sm = SlidingMean(2, 2.0)
+    got = np.array([sm.push(a, b) for a, b in zip(s, v)])
+    assert np.allclose(got, ref, rtol=1e-10, atol=1e-12)
+    assert np.allclose(sm.take_peak(), ref.max(axis=0))
+    sm.push(s[-1] + 0.01, v[-1])
+    assert np.all(sm.take_peak() <= ref.max(axis=0) + 1e-9)      # a new interval starts after a take
