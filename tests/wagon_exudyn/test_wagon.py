@@ -96,7 +96,7 @@ def test_klingel_wavelength_of_free_wheelsets():
         w.do_step(0.005)
         o = w.outputs()
         s.append(o["s"])
-        y.append(w._work_j[0, 0])
+        y.append(o["lateral"][0])          # leading wheelset, lateral (straight track: relative to it)
     w.close()
     s, y = np.array(s), np.array(y)
     up = np.nonzero((y[:-1] < 0) & (y[1:] >= 0))[0]
