@@ -38,7 +38,7 @@ from wagon_exudyn.unit import FRONT, REAR, WagonUnit
 #: Wheel labels in output order: axle 1 right, axle 1 left, ... (DESIGN.md).
 WHEELS = tuple(f"{a}{s}" for a in range(1, 5) for s in "RL")
 _Q, _Y = OUT.index("Q"), OUT.index("Y")
-_NFL, _CLAMP = OUT.index("N_flange"), OUT.index("clamped")
+_NFL, _CLAMP, _DISS = OUT.index("N_flange"), OUT.index("clamped"), OUT.index("dissipation")
 #: Distance between the rail centres for cant [m] (1435 mm gauge, UIC 60 head).
 RAIL_SPACING = 1.5
 
@@ -356,8 +356,12 @@ class DetailedWagon(WagonUnit):
         # last evaluation) against the distance run (a lifted wheel counts as Y/Q = 0)
         qw, yw = self._wheels[:, _Q], self._wheels[:, _Y]
         self._yq_2m.push(s_f + x_c, np.where(qw > 0.0, yw / np.where(qw > 0.0, qw, 1.0), 0.0))
+        # energy: creep dissipation over the step just finished (the solver's last evaluation) and the work
+        # the resistance will take over this one (left Riemann sums, as the coupler work)
+        self.dissipated += self.step_size * float(np.sum(self._wheels[:, _DISS]))
         if self.use_resistance:
             self._misc[10] = self.resistance(s_f + x_c, v_f + v_c)
+            self.resistance_work -= self.step_size * self._misc[10] * (v_f + v_c)
         if self.speed is not None and self.coupler_force != 0.0:
             self._set_drive_coupler_loads(t, q)
         if getattr(self, "_links", None) is not None:
@@ -425,6 +429,7 @@ class DetailedWagon(WagonUnit):
         if self.speed is not None:
             self._misc[4:10] = (1.0, s0, t0, self.speed, 2.0e5, 2.0e5)    # 200 kN/m, 200 kN s/m
         self.coupler_work = 0.0
+        self.resistance_work, self.dissipated = 0.0, 0.0
         self._yq_2m = SlidingMean(8, 2.0)
         ss = quiet_settings(self.step_size)
         # Measured on benchmark-curved's R = 200 m curve (benchmarks/wagon.py): the sparse solver and an earlier
@@ -444,7 +449,9 @@ class DetailedWagon(WagonUnit):
 
     def outputs(self) -> dict:
         """The wagon now: ``time`` s; carbody ``s`` m (arc position), ``v`` m/s, ``a`` m/s^2 (along the track);
-        ``coupler_work`` J; ``kinetic`` J (translation of all bodies and wheelset spin); per wheel (order
+        ``coupler_work`` J; ``kinetic`` J (:meth:`kinetic_energy`); ``resistance_work`` J taken by the running
+        resistance and ``dissipated`` J by wheel-rail creep since initialize (the suspension's dampers and
+        friction, a small part on these runs, are not counted); per wheel (order
         :data:`WHEELS`) ``wheel_Q`` N (up), ``wheel_Y`` N (towards the track centre), ``Y_Q`` (NaN for a lifted
         wheel), ``dQ_Q`` (against Q0), ``flange_force`` N, ``clamped`` (1: outside the contact table); per
         axle ``track_shift_force`` N (lateral force of the axle on the track, to the left positive) and
@@ -459,12 +466,10 @@ class DetailedWagon(WagonUnit):
             yq = np.where(qw > 0, yw / qw, np.nan)          # undefined for a lifted wheel
         fy_track = -(wheels[0::2, 1] + wheels[1::2, 1])
         acc = np.array(self._mbs.systemData.GetODE2Coordinates_tt())[self._ode2_index]
-        v_abs = self._absolute_velocities(q, qt, v_f)
-        spin = np.array([v_abs[b, 0] for b in wf.WHEELSETS]) / self._misc[0]
-        kinetic = 0.5 * float(np.sum(self._mass * np.sum(v_abs ** 2, axis=1))) \
-            + 0.5 * float(np.sum(self._inert[list(wf.WHEELSETS), 1] * spin ** 2))
+        kinetic = self.kinetic_energy(q, qt, v_f)
         return {"time": self.time, "s": float(s_f + q[0]), "v": float(v_f + qt[0]),
                 "a": float(self._frame[3] + acc[0]), "coupler_work": self.coupler_work, "kinetic": kinetic,
+                "resistance_work": self.resistance_work, "dissipated": self.dissipated,
                 "wheel_Q": qw, "wheel_Y": yw, "Y_Q": yq, "dQ_Q": (qw - q0) / q0, "track_shift_force": fy_track,
                 "coupler_force": self.loads.at(self.time), "resistance": float(self._misc[10]),
                 "flange_force": wheels[:, _NFL], "clamped": wheels[:, _CLAMP],
@@ -474,6 +479,21 @@ class DetailedWagon(WagonUnit):
         """Largest 2 m sliding mean of Y/Q per wheel (EN 14363; order :data:`WHEELS`) since the previous call,
         from every solver step (the output samples of a train run are too far apart for a 2 m window)."""
         return self._yq_2m.take_peak()
+
+    def kinetic_energy(self, q, qt, v_f) -> float:
+        """Kinetic energy [J] of the 19 bodies: translation and rotation, absolute (the frame's motion
+        included). The wheelsets' spin is quasi-static, without inertia in the model (as in the LTD core, whose
+        vehicles carry no rotating mass), so it holds no energy."""
+        v_abs = self._absolute_velocities(q, qt, v_f)
+        om = float(interp_linear(self._tb.ds, self._geo_curvature, self._frame_at(self.time)[0])) * v_f
+        e = 0.5 * float(np.sum(self._mass * np.sum(v_abs ** 2, axis=1)))
+        for b in range(wf.N_BODIES):
+            ax, ay, az = q[6 * b + 3:6 * b + 6]
+            g = wf._gmat(ax, ay)
+            w_abs = g @ qt[6 * b + 3:6 * b + 6] + np.array([0.0, 0.0, om])
+            w_body = wf._rxyz(ax, ay, az).T @ w_abs
+            e += 0.5 * float(np.sum(self._inert[b] * w_body ** 2))
+        return e
 
     def _absolute_velocities(self, q, qt, v_f):
         """Absolute velocities (19, 3) [m/s] of the bodies' centres in the frame axes."""
@@ -503,10 +523,11 @@ class DetailedWagon(WagonUnit):
         sd = self._mbs.systemData
         return (np.array(sd.GetODE2Coordinates()), np.array(sd.GetODE2Coordinates_t()),
                 np.array(sd.GetAECoordinates()), self._frame.copy(), self.coupler_work,
-                self._step, self.loads.t0, self.loads.coef.copy(), self._links_state())
+                self._step, self.loads.t0, self.loads.coef.copy(), self._links_state(),
+                (self.resistance_work, self.dissipated))
 
     def set_state(self, saved):
-        q, qt, ae, frame, w, step, lt0, lcoef, links = saved
+        q, qt, ae, frame, w, step, lt0, lcoef, links, (self.resistance_work, self.dissipated) = saved
         self._set_links_state(links)
         set_coordinates(self._mbs, q, qt, ae)
         self._frame[:] = frame

@@ -66,3 +66,18 @@ def test_detailed_wagons_on_the_curved_track_differ_most_where_they_run_through_
     for i in (2, 26):
         g = mix.groups[f"detailed/vehicle_{i}"]
         assert np.nanmax(np.abs(g["dQ_Q"])) < 0.6       # within EN 14363's limit on this gentle curve
+
+
+def test_mixed_train_energy_balance_with_a_detailed_wagon_closes():
+    """benchmark-straight, 40 s with the real detailed wagon at 2: kinetic and stored energy against traction
+    work minus resistance work and dissipation (the wagon's creep dissipation and resistance included, the
+    coupling error left in) close within 1 % of the traction work (measured 5e-6)."""
+    res = cosim.run("benchmark-straight", t_end=40.0, detailed=[2], macro_step=0.002)
+    e = res.energy
+    lhs = (e["kinetic"] - e["kinetic"][0]) + (e["stored"] - e["stored"][0])
+    rhs = e["traction_work"] - e["resistance_work"] - e["dissipated"]
+    assert e["traction_work"][-1] > 1e7
+    assert np.abs(lhs - rhs).max() < 0.01 * e["traction_work"][-1]
+    # the wagon's share matters: without its kinetic energy the balance would miss by 1.7 %
+    ke_wagon = 0.5 * 128e3 * res.vehicles["velocity"][-1, 2] ** 2
+    assert ke_wagon > 0.01 * e["traction_work"][-1]
