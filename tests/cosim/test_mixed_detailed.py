@@ -81,3 +81,36 @@ def test_mixed_train_energy_balance_with_a_detailed_wagon_closes():
     # the wagon's share matters: without its kinetic energy the balance would miss by 1.7 %
     ke_wagon = 0.5 * 128e3 * res.vehicles["velocity"][-1, 2] ** 2
     assert ke_wagon > 0.01 * e["traction_work"][-1]
+
+
+def test_mixed_train_momentum_balance_with_a_detailed_wagon_closes():
+    """benchmark-straight, 20 s with the real detailed wagon at 2, stepped macro-step by macro-step: the
+    train's momentum (integrated LTD vehicles plus the wagon's 19 bodies) changes by the impulse of traction
+    and resistances (connection forces cancel, up to the coupling error) within 1 % of the final momentum
+    (measured 1.6e-4: the forces are sampled once per macro-step)."""
+    sim = cosim.Simulation("benchmark-straight", detailed=[2], macro_step=0.002)
+    sim._initialize()
+    tr, master = sim.train, sim.master
+    unit = master.wagons[0].unit
+    free = np.ones(tr.consist.n_vehicles, bool)
+    free[2] = False
+    m = tr.veh.mass
+
+    def momentum():
+        q, qt = unit._body_state()
+        v_wagon = unit._absolute_velocities(q, qt, unit._frame_at(unit.time)[1])[:, 0]
+        return float(np.sum(m[free] * tr.state.v[free])) + float(np.sum(unit._mass * v_wagon))
+    p0, impulse = momentum(), 0.0
+    try:
+        for _ in range(10000):
+            # the forces over the coming macro-step: traction and resistance of the LTD's own vehicles, the
+            # wagon's resistance (eqs. 2-4, held over each of its solver steps)
+            o = tr.outputs()
+            f = float(np.sum(o["traction_force"][free] + o["resistance_force"][free]))
+            master.do_step()
+            impulse += master.h * (f + unit.outputs()["resistance"])
+        p1 = momentum()
+    finally:
+        master.close()
+    assert p1 - p0 > 1e6                                          # the train has gathered speed
+    assert abs((p1 - p0) - impulse) < 0.01 * p1
