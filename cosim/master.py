@@ -37,22 +37,38 @@ ORDERS = ("gauss-seidel", "jacobi")
 class _Wagon:
     index: int
     unit: object
-    # history at macro-step boundaries, newest last: (s, v, a) of the carbody and interface forces
+    # history at macro-step boundaries, newest last: (s, v, a) of the carbody, and the interface forces as
+    # (front longitudinal, front lateral, rear longitudinal, rear lateral) [N] in the wagon's track frame
     motion: list
     forces: list
     s0: float = 0.0
     v0: float = 0.0
+    start: object = None        # the unit's start_step (units in other processes) or do_step
+    finish: object = None       # the unit's finish_step, or None
 
 
 def _extrapolate_coefficients(history, h, order):
-    """Polynomial coefficients (c0, c1, c2) in tau of the newest value extrapolated from the history."""
-    y = [np.asarray(v, float) for v in history[-(order + 1):]]
+    """Coefficients ``(c0, c1, c2)`` in tau of the newest value extrapolated from the history, each a tuple over
+    the components of the history's tuples (plain floats: a macro-step's hot path)."""
+    y = history[-(order + 1):]
     k = len(y) - 1
+    c0 = y[-1]
     if k == 0:
-        return np.stack([y[-1], 0 * y[-1], 0 * y[-1]])
+        zero = tuple(0.0 * c for c in c0)
+        return c0, zero, zero
     if k == 1:
-        return np.stack([y[1], (y[1] - y[0]) / h, 0 * y[1]])
-    return np.stack([y[2], (3 * y[2] - 4 * y[1] + y[0]) / (2 * h), (y[2] - 2 * y[1] + y[0]) / h**2])
+        return c0, tuple((c - b) / h for b, c in zip(y[0], c0)), tuple(0.0 * c for c in c0)
+    h2, hh = 2 * h, h**2
+    return (c0, tuple((3 * c - 4 * b + a) / h2 for a, b, c in zip(*y)),
+            tuple((c - 2 * b + a) / hh for a, b, c in zip(*y)))
+
+
+def _end_loads(coef):
+    """Front and rear load polynomials, each (3, 2): rows (c0, c1, c2) of (longitudinal, lateral), from the
+    coefficients over the components (front long, front lat, rear long, rear lat)."""
+    c0, c1, c2 = coef
+    e = np.array(c0[:2] + c1[:2] + c2[:2] + c0[2:] + c1[2:] + c2[2:]).reshape(2, 3, 2)
+    return e[0], e[1]
 
 
 class Master:
@@ -108,12 +124,14 @@ class Master:
 
     # ---- geometry of the interface -----------------------------------------------------------------------
     def _interface_forces(self):
-        """Coupler forces on each wagon in its track frame: {index: (front (long, lat), rear (long, lat))}."""
-        force, direction = self.train.connection_forces_now()
-        tb = self.train.trk
-        s = self.train.state.s
-        n = s.size
-        out = {}
+        """Coupler forces on each wagon in its track frame, per wagon (in self.wagons' order) a tuple
+        (front longitudinal, front lateral, rear longitudinal, rear lateral) [N]. Plain floats: a hot path."""
+        tr = self.train
+        force, ex, ey = tr.connection_force_arrays()
+        tb = tr.trk
+        s = tr.state.s
+        last = s.shape[0] - 1
+        out = []
         for w in self.wagons:
             i = w.index
             if tb.planar:       # track tangent at the wagon's centre (unit; the Hermite derivative is ~unit)
@@ -122,38 +140,42 @@ class Master:
                 tx, ty = tx / norm, ty / norm
             else:
                 tx, ty = 1.0, 0.0
-            f = np.zeros((2, 2))
+            fl = ft = rl = rt = 0.0
             if i > 0:        # connection i-1: tension pulls vehicle i along +direction
-                fx, fy = force[i - 1] * direction[i - 1]
-                f[0] = (fx * tx + fy * ty, -fx * ty + fy * tx)
-            if i < n - 1:    # connection i: tension pulls vehicle i along -direction
-                fx, fy = -force[i] * direction[i]
-                f[1] = (fx * tx + fy * ty, -fx * ty + fy * tx)
-            out[i] = f
+                f = float(force[i - 1])
+                fx, fy = f * float(ex[i - 1]), f * float(ey[i - 1])
+                fl, ft = fx * tx + fy * ty, -fx * ty + fy * tx
+            if i < last:     # connection i: tension pulls vehicle i along -direction
+                f = -float(force[i])
+                fx, fy = f * float(ex[i]), f * float(ey[i])
+                rl, rt = fx * tx + fy * ty, -fx * ty + fy * tx
+            out.append((fl, ft, rl, rt))
         return out
 
     # ---- lifecycle ---------------------------------------------------------------------------------------
     def initialize(self, front_position: float | None = None, speed: float = 0.0, start_time: float = 0.0):
         tr = self.train
         tr.initialize(front_position, speed, start_time)
-        for w in self.wagons:
+        for w in self.wagons:            # units in other processes initialise concurrently
             s, v = float(tr.state.s[w.index]), float(tr.state.v[w.index])
             w.unit.initialize(start_time, s, v)
-            o = w.unit.outputs()
-            w.motion = [(o["s"], o["v"], o["a"])]
-            w.s0, w.v0 = o["s"], o["v"]
-        forces = self._interface_forces()
         for w in self.wagons:
-            w.forces = [forces[w.index]]
+            m = w.unit.motion()
+            w.motion = [(m.s, m.v, m.a)]
+            w.s0, w.v0 = m.s, m.v
+            w.start = getattr(w.unit, "start_step", w.unit.do_step)
+            w.finish = getattr(w.unit, "finish_step", None)
+        for w, f in zip(self.wagons, self._interface_forces()):
+            w.forces = [f]
+        self._indices = [w.index for w in self.wagons]
         self._prescribe_extrapolated()
         return self
 
     def _prescribe_extrapolated(self):
         """LTD prescription from the wagons' motion history (Jacobi, and the first step of any order)."""
-        idx, s0, v0, a0, j0 = [], [], [], [], []
+        s0, v0, a0, j0 = [], [], [], []
         for w in self.wagons:
             s, v, a = w.motion[-1]
-            idx.append(w.index)
             s0.append(s)
             v0.append(v)
             a0.append(a if self.extrapolation >= 1 else 0.0)
@@ -161,36 +183,32 @@ class Master:
                 j0.append((a - w.motion[-2][2]) / self.h)
             else:
                 j0.append(0.0)
-        self.train.set_prescribed_motion(idx, s0, v0, a0, j0)
+        self.train.set_prescribed_motion(self._indices, s0, v0, a0, j0)
 
     def _prescribe_interpolated(self):
         """LTD prescription: cubic Hermite between each wagon's start (s0, v0) and end (s1, v1) states."""
         h = self.h
-        idx, s0, v0, a0, j0 = [], [], [], [], []
+        s0, v0, a0, j0 = [], [], [], []
         for w in self.wagons:
             s1, v1, _ = w.motion[-1]
             jerk = (6.0 * (w.v0 + v1) * h - 12.0 * (s1 - w.s0)) / h**3
-            idx.append(w.index)
             s0.append(w.s0)
             v0.append(w.v0)
             a0.append((v1 - w.v0) / h - 0.5 * jerk * h)
             j0.append(jerk)
-        self.train.set_prescribed_motion(idx, s0, v0, a0, j0)
+        self.train.set_prescribed_motion(self._indices, s0, v0, a0, j0)
 
     def _start_wagons(self, loads):
         """Set the loads and start every wagon's step; units in other processes run concurrently."""
-        for w in self.wagons:
-            c = loads[w.index]
-            w.unit.set_coupler_loads(c[:, 0, :], c[:, 1, :])
-            if hasattr(w.unit, "start_step"):
-                w.unit.start_step(self.h)
-            else:
-                w.unit.do_step(self.h)
+        h = self.h
+        for w, c in zip(self.wagons, loads):
+            w.unit.set_coupler_loads(*_end_loads(c))
+            w.start(h)
 
     def _finish_wagons(self):
         for w in self.wagons:
-            if hasattr(w.unit, "finish_step"):
-                w.unit.finish_step()
+            if w.finish is not None:
+                w.finish()
 
     def _step_wagons(self, loads):
         self._start_wagons(loads)
@@ -198,14 +216,14 @@ class Master:
 
     def _record_wagons(self):
         for w in self.wagons:
-            o = w.unit.outputs()
-            w.motion.append((o["s"], o["v"], o["a"]))
+            m = w.unit.motion()         # the carbody alone: full outputs are read at output instants only
+            w.motion.append((m.s, m.v, m.a))
             del w.motion[:-3]
 
     def do_step(self) -> bool:
         """One macro-step. Returns False once the train reached the end of the track."""
         h, order = self.h, self.extrapolation
-        loads = {w.index: _extrapolate_coefficients(w.forces, h, order) for w in self.wagons}
+        loads = [_extrapolate_coefficients(w.forces, h, order) for w in self.wagons]
         if self.order == "jacobi":
             # every unit from the same instant: wagons in their processes while the LTD core steps here
             self._prescribe_extrapolated()
@@ -223,15 +241,14 @@ class Master:
             going = self.train.do_step(h)
             for _ in range(self.iterations):
                 end = self._interface_forces()
-                change = max(float(np.abs(end[w.index] - (loads[w.index][0] + h * loads[w.index][1]
-                                                           + 0.5 * h * h * loads[w.index][2])).max())
-                             for w in self.wagons)
+                change = max(abs(e - (c0 + h * c1 + 0.5 * h * h * c2))
+                             for fe, coef in zip(end, loads) for e, c0, c1, c2 in zip(fe, *coef))
                 if change < self.tolerance:
                     break
                 self.iterations_done += 1
                 # redo with forces linear between the macro-step's ends
-                loads = {w.index: np.stack([w.forces[-1], (end[w.index] - w.forces[-1]) / h,
-                                            0 * w.forces[-1]]) for w in self.wagons}
+                loads = [(w.forces[-1], tuple((b - a) / h for a, b in zip(w.forces[-1], fe)),
+                          tuple(0.0 * a for a in w.forces[-1])) for w, fe in zip(self.wagons, end)]
                 self.train.set_state(saved[0])
                 for w, st in zip(self.wagons, saved[1]):
                     w.unit.set_state(st)
@@ -240,9 +257,8 @@ class Master:
                 self._record_wagons()
                 self._prescribe_interpolated()
                 going = self.train.do_step(h)
-        forces = self._interface_forces()
-        for w in self.wagons:
-            w.forces.append(forces[w.index])
+        for w, f in zip(self.wagons, self._interface_forces()):
+            w.forces.append(f)
             del w.forces[:-3]
             w.s0, w.v0 = w.motion[-1][0], w.motion[-1][1]
         return going

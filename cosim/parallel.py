@@ -2,20 +2,29 @@
 
 Exudyn holds the GIL while it solves, so threads cannot run two wagons at once; processes can. A
 :class:`ProcessUnit` has the interface of a :class:`wagon_exudyn.unit.WagonUnit` and forwards every call over a
-pipe to the real unit in a child process; :meth:`ProcessUnit.start_step` sends the step and returns at once,
+pipe to the real unit in a child process. :meth:`ProcessUnit.start_step` sends the step and returns at once,
 :meth:`ProcessUnit.finish_step` waits for it, which lets the master overlap the units (a pipe round trip costs
-about 0.1 ms, see reference/FACTS.md).
+about 0.1 ms, see reference/FACTS.md). Per macro-step only small messages cross the pipe: the load
+polynomials as floats one way, the carbody's motion (:meth:`~wagon_exudyn.unit.WagonUnit.motion`) the other;
+the full outputs are fetched when asked for (at output instants).
+
+Start-up overlaps too: the constructor starts the child and returns, :meth:`ProcessUnit.initialize` sends its
+call without waiting, so the processes of several wagons import, build their models and initialise at the
+same time; a reply is awaited only when its result is needed.
 """
 from __future__ import annotations
 
 import multiprocessing as mp
 import traceback
 
+import numpy as np
+
 from cosim.errors import CosimError
+from wagon_exudyn.unit import CarbodyMotion
 
 
 def _serve(conn, factory, index, scenario_data):
-    """Child process: build the unit and answer calls until told to close."""
+    """Child process: build the unit and answer calls, in order, until told to close."""
     from scenarios.loader import scenario_from_dict
     try:
         unit = factory(index, scenario_from_dict(scenario_data))
@@ -31,7 +40,7 @@ def _serve(conn, factory, index, scenario_data):
                 if front is not None:
                     unit.set_coupler_loads(front, rear)
                 unit.do_step(h)
-                conn.send(("ok", unit.outputs()))
+                conn.send(("ok", tuple(unit.motion())))
             else:
                 result = getattr(unit, method)(*args)
                 conn.send(("ok", None if result is unit else result))   # initialize returns the unit itself
@@ -42,6 +51,11 @@ def _serve(conn, factory, index, scenario_data):
                 conn.send(("error", exc, traceback.format_exc()))
             except Exception:
                 conn.send(("error", RuntimeError(repr(exc)), traceback.format_exc()))
+
+
+def _plain(c):
+    """Load coefficients as (nested) lists of floats: a small pickle of exactly the same float64 values."""
+    return np.asarray(c, float).tolist()
 
 
 class ProcessUnit:
@@ -63,51 +77,98 @@ class ProcessUnit:
         self._proc = ctx.Process(target=_serve, args=(child, factory, index, scenario.data), daemon=True,
                                  name=f"wagon-{index}")
         self._proc.start()
+        child.close()           # only the child holds its end: a child that dies shows as EOF, not a hang
         self.index = index
-        self.step_size = self._reply("starting")
+        self._pending = ["starting"]      # calls sent whose replies have not been read, oldest first
+        self._step_size = None
+        self._motion = None
         self._outputs = None
-        self._pending = False
+        self._loads = (None, None)
+        self._stepping = False
 
-    def _reply(self, what):
-        msg = self._conn.recv()
+    # ---- the pipe ----------------------------------------------------------------------------------------
+    def _died(self, what):
+        self._proc.join(1.0)
+        self._pending.clear()
+        return CosimError(f"the process of the wagon at vehicle {self.index} ended unexpectedly during {what} "
+                          f"(exit code {self._proc.exitcode})")
+
+    def _reply(self):
+        what = self._pending.pop(0)
+        try:
+            msg = self._conn.recv()
+        except (EOFError, OSError):
+            raise self._died(what) from None
         if msg[0] == "error":
             raise type(msg[1])(f"{msg[1]} (in the process of the wagon at vehicle {self.index}, during {what})") \
                 if isinstance(msg[1], ValueError) else msg[1]
+        if what == "starting":
+            self._step_size = msg[1]
         return msg[1]
 
-    def _call(self, method, *args):
-        if self._pending:
+    def _drain(self):
+        """Read every outstanding reply; return the last one."""
+        result = None
+        while self._pending:
+            result = self._reply()
+        return result
+
+    def _post(self, method, *args):
+        if self._stepping:
             raise CosimError(f"wagon process {self.index}: {method} called while a step is under way")
-        self._conn.send((method, args))
-        return self._reply(method)
+        try:
+            self._conn.send((method, args))
+        except OSError:                       # the child is gone (broken pipe)
+            raise self._died(method) from None
+        self._pending.append(method)
+
+    def _call(self, method, *args):
+        self._post(method, *args)
+        return self._drain()
+
+    # ---- WagonUnit ---------------------------------------------------------------------------------------
+    @property
+    def step_size(self) -> float:
+        if self._step_size is None:
+            self._drain()
+        return self._step_size
 
     def check_steps(self, h):
         return self._call("check_steps", h)
 
     def initialize(self, t0, s0, v0):
-        self._call("initialize", t0, s0, v0)
-        self._outputs = self._call("outputs")
+        """Sent without waiting: the child builds and initialises while the caller goes on."""
+        self._post("initialize", t0, s0, v0)
+        self._motion = self._outputs = None
         return self
 
     def set_coupler_loads(self, front, rear):
         """Kept here and sent with the next step."""
-        self._loads = (front, rear)
+        self._loads = (_plain(front), _plain(rear))
 
     def start_step(self, h):
-        front, rear = getattr(self, "_loads", (None, None))
+        front, rear = self._loads
         self._loads = (None, None)
-        self._conn.send(("do_step", (h, front, rear)))
-        self._pending = True
+        self._post("do_step", h, front, rear)
+        self._stepping = True
 
     def finish_step(self):
-        self._pending = False
-        self._outputs = self._reply("do_step")
+        self._stepping = False
+        self._motion = CarbodyMotion(*self._drain())
+        self._outputs = None
 
     def do_step(self, h):
         self.start_step(h)
         self.finish_step()
 
+    def motion(self):
+        if self._motion is None:
+            self._motion = CarbodyMotion(*self._call("motion"))
+        return self._motion
+
     def outputs(self):
+        if self._outputs is None:
+            self._outputs = self._call("outputs")
         return dict(self._outputs)
 
     def get_state(self):
@@ -115,11 +176,12 @@ class ProcessUnit:
 
     def set_state(self, saved):
         self._call("set_state", saved)
-        self._outputs = self._call("outputs")
+        self._motion = self._outputs = None
 
     def close(self):
         if self._proc.is_alive():
             try:
+                self._stepping = False
                 self._call("close")
             except Exception:
                 pass

@@ -32,7 +32,20 @@ ConnectionArrays = namedtuple("ConnectionArrays", "nominal half_slack damping k_
 LocoArrays = namedtuple("LocoArrays", "index delay traction traj_n traj_t traj_level trac_dv trac_force")
 TrackArrays = namedtuple("TrackArrays", "planar ds x y tx ty curvature gradient s_min s_max")
 State = namedtuple("State", "step s v f_el x_prev delta_prev f_prev presc_work")
-Work = namedtuple("Work", "gx gy gdx gdy hx hy hdx hdy fc ftrac fres presc_force delta force jf jr ex ey cell")
+Work = namedtuple("Work", "gx gy gdx gdy hx hy hdx hdy fc ftrac fres presc_force s_end v_end "
+                         "delta force jf jr ex ey x_end f_end fel_end xprev_end cell end_ok")
+
+# Rows of the packed arrays behind the named tuples (see :func:`advance_packed`): each field of VehicleArrays,
+# ConnectionArrays, State and Work is a row (a view) of one of a few 2-d arrays, so that a call hands numba a
+# few arrays instead of about seventy (unboxing each costs ~0.1 us, typing a tuple of them ~0.2 us an item).
+VEH_ROWS = VehicleArrays._fields[:-1]                 # float rows; ``prescribed`` (bool) stays its own array
+CON_ROWS = ("nominal", "half_slack", "damping", "k_locked")
+TAB_ROWS = ("tab_x", "tab_lo", "tab_up", "tab_dlo", "tab_dup")
+STATE_VEH_ROWS = ("s", "v", "presc_work")
+STATE_CON_ROWS = ("f_el", "x_prev", "delta_prev", "f_prev")
+WORK_VEH_ROWS = ("gx", "gy", "gdx", "gdy", "hx", "hy", "hdx", "hdy", "fc", "ftrac", "fres", "presc_force",
+                 "s_end", "v_end")
+WORK_CON_ROWS = ("delta", "force", "jf", "jr", "ex", "ey", "x_end", "f_end", "fel_end", "xprev_end")
 
 # Energy accumulator slots (Outputs.energy)
 W_TRACTION, W_RESISTANCE, W_CONNECTIONS, W_PRESCRIBED = 0, 1, 2, 3
@@ -141,6 +154,12 @@ def advance(dt, n_steps, veh, con, loc, trk, st, w, presc_t0, presc_s0, presc_v0
     Outputs stay in ``w``: ``force``, ``delta`` and direction ``ex, ey`` per connection at the end state
     (``n_steps = 0`` evaluates them without stepping); ``ftrac`` and ``fres`` per vehicle of the last step;
     ``presc_force`` is the connection force on each vehicle averaged over the call. Prescribed vehicles move as ``s0 + v0 tau + a0 tau^2/2 + j0 tau^3/6`` from ``presc_t0``.
+
+    The end-state pass also keeps what the first step of the next call needs (slack-reduced deflection and
+    clipped elastic force per connection) with a stamp of the state it saw (``s, v, f_el, x_prev``; ``end_ok``
+    set). A call whose state still equals the stamp commits those values instead of evaluating the connections
+    again: the same numbers, one connection pass fewer per call (the co-simulation master calls every
+    macro-step). Any other state (set_state, edits, NaN) fails the comparison and is evaluated afresh.
     """
     # Unpack every array once: taking an array out of a tuple inside the loops would cost a reference-count
     # increment and decrement per access, which is most of the time of a step.
@@ -157,6 +176,7 @@ def advance(dt, n_steps, veh, con, loc, trk, st, w, presc_t0, presc_s0, presc_v0
     gx, gy, gdx, gdy, hx, hy, hdx, hdy = w.gx, w.gy, w.gdx, w.gdy, w.hx, w.hy, w.hdx, w.hdy
     fc, ftrac, fres, presc_force, delta, force, jf, jr, cell = w.fc, w.ftrac, w.fres, w.presc_force, w.delta, w.force, w.jf, w.jr, w.cell
     dir_x, dir_y = w.ex, w.ey
+    s_end, v_end, x_end, f_end, fel_end, xprev_end, end_ok = w.s_end, w.v_end, w.x_end, w.f_end, w.fel_end, w.xprev_end, w.end_ok
 
     n = s.shape[0]
     nc = n - 1
@@ -168,14 +188,30 @@ def advance(dt, n_steps, veh, con, loc, trk, st, w, presc_t0, presc_s0, presc_v0
     # Work terms accumulate in locals (kept in registers) and are stored on every exit.
     e_trac, e_res, e_conn, e_presc = energy[W_TRACTION], energy[W_RESISTANCE], energy[W_CONNECTIONS], energy[W_PRESCRIBED]
     status = OK
+    # Is the state the one the last end-state pass saw? Then its connection values stand for the first step's.
+    reuse = end_ok[0] == 1 and n_steps > 0
+    if reuse:
+        for i in range(n):
+            if not (s[i] == s_end[i] and v[i] == v_end[i]):
+                reuse = False
+                break
+    if reuse:
+        for c in range(nc):
+            if not (f_el[c] == fel_end[c] and x_prev[c] == xprev_end[c]):
+                reuse = False
+                break
+    end_ok[0] = 0
     # The pass after the last step evaluates the connections at the end state without committing anything,
     # so that ``force``, ``delta`` and the directions are those at the end time (what the master exchanges).
     for k in range(n_steps + 1):
         final = k == n_steps
+        kept = reuse and k == 0      # delta, jf, jr, directions, force, x_end, f_end hold this state's values
         step = step_arr[0]
         t = step * dt
         # ---- connection kinematics -----------------------------------------------------------------
-        if planar:
+        if kept:
+            pass
+        elif planar:
             _coupling_points(half_bogie, offset, ds, tx_, ty_, tkx, tky, s, gx, gy, gdx, gdy, hx, hy, hdx, hdy)
             for c in range(nc):
                 dx = hx[c] - gx[c + 1]
@@ -202,23 +238,28 @@ def advance(dt, n_steps, veh, con, loc, trk, st, w, presc_t0, presc_s0, presc_v0
                 ftrac[i] = 0.0
         for c in range(nc):
             d = delta[c]
-            hs = half_slack[c]
-            if d > hs:
-                x = d - hs
-            elif d < -hs:
-                x = d + hs
+            if kept:
+                x = x_end[c]
+                f = f_end[c]
+                ftot = force[c]
             else:
-                x = 0.0
-            lw = law[c]
-            lo, up = envelopes(tab_n[lw], tab_x, tab_lo, tab_dlo, tab_up, tab_dup, lw, x, cell, c)
-            f = f_el[c] + k_locked[c] * (x - x_prev[c])
-            if f > up:
-                f = up
-            elif f < lo:
-                f = lo
-            ftot = f
-            if x != 0.0:
-                ftot += damping[c] * (jf[c] * v[c] + jr[c] * v[c + 1])
+                hs = half_slack[c]
+                if d > hs:
+                    x = d - hs
+                elif d < -hs:
+                    x = d + hs
+                else:
+                    x = 0.0
+                lw = law[c]
+                lo, up = envelopes(tab_n[lw], tab_x, tab_lo, tab_dlo, tab_up, tab_dup, lw, x, cell, c)
+                f = f_el[c] + k_locked[c] * (x - x_prev[c])
+                if f > up:
+                    f = up
+                elif f < lo:
+                    f = lo
+                ftot = f
+                if x != 0.0:
+                    ftot += damping[c] * (jf[c] * v[c] + jr[c] * v[c + 1])
             if not abs(ftot) < force_limit:
                 info[0] = step
                 info[1] = c
@@ -227,6 +268,8 @@ def advance(dt, n_steps, veh, con, loc, trk, st, w, presc_t0, presc_s0, presc_v0
                 break
             force[c] = ftot
             if final:
+                x_end[c] = x
+                f_end[c] = f
                 continue
             e_conn += f_prev[c] * (d - delta_prev[c])
             f_el[c] = f
@@ -235,7 +278,17 @@ def advance(dt, n_steps, veh, con, loc, trk, st, w, presc_t0, presc_s0, presc_v0
             f_prev[c] = ftot
             fc[c] -= ftot * jf[c]
             fc[c + 1] -= ftot * jr[c]
-        if status != OK or final:
+        if status != OK:
+            break
+        if final:
+            # stamp the state these end values belong to (see the docstring)
+            for i in range(n):
+                s_end[i] = s[i]
+                v_end[i] = v[i]
+            for c in range(nc):
+                fel_end[c] = f_el[c]
+                xprev_end[c] = x_prev[c]
+            end_ok[0] = 1
             break
         # ---- traction ----------------------------------------------------------------------------------
         for j in range(l_index.shape[0]):
@@ -294,3 +347,24 @@ def advance(dt, n_steps, veh, con, loc, trk, st, w, presc_t0, presc_s0, presc_v0
             break
     energy[W_TRACTION], energy[W_RESISTANCE], energy[W_CONNECTIONS], energy[W_PRESCRIBED] = e_trac, e_res, e_conn, e_presc
     return status
+
+
+@njit(cache=True)
+def advance_packed(dt, n_steps, presc_t0, force_limit, vf, prescribed, cf, law, tab_n, tabs, l_index, l_delay,
+                   l_type, traj_n, traj_t, traj_level, trac_dv, trac_force, planar, ds, x, y, tx, ty, curvature,
+                   gradient, s_min, s_max, step, sv, sc, wv, wc, cell, end_ok, presc, energy, info):
+    """:func:`advance` on packed arrays (rows in the orders ``VEH_ROWS``, ``CON_ROWS``, ``TAB_ROWS``,
+    ``STATE_VEH_ROWS``, ``STATE_CON_ROWS``, ``WORK_VEH_ROWS``, ``WORK_CON_ROWS``; ``presc`` holds s0, v0, a0, j0).
+
+    The named tuples are rebuilt here from row views, inside compiled code, and :func:`advance` runs on them
+    unchanged: the same arithmetic, bit for bit, for a call overhead of about 2 us instead of 15 us.
+    """
+    veh = VehicleArrays(vf[0], vf[1], vf[2], vf[3], vf[4], vf[5], vf[6], vf[7], vf[8], prescribed)
+    con = ConnectionArrays(cf[0], cf[1], cf[2], cf[3], law, tab_n, tabs[0], tabs[1], tabs[2], tabs[3], tabs[4])
+    loc = LocoArrays(l_index, l_delay, l_type, traj_n, traj_t, traj_level, trac_dv, trac_force)
+    trk = TrackArrays(planar, ds, x, y, tx, ty, curvature, gradient, s_min, s_max)
+    st = State(step, sv[0], sv[1], sc[0], sc[1], sc[2], sc[3], sv[2])
+    w = Work(wv[0], wv[1], wv[2], wv[3], wv[4], wv[5], wv[6], wv[7], wv[8], wv[9], wv[10], wv[11], wv[12], wv[13],
+             wc[0], wc[1], wc[2], wc[3], wc[4], wc[5], wc[6], wc[7], wc[8], wc[9], cell, end_ok)
+    return advance(dt, n_steps, veh, con, loc, trk, st, w, presc_t0, presc[0], presc[1], presc[2], presc[3],
+                   energy, force_limit, info)

@@ -79,10 +79,10 @@ class LTDTrain:
         mass = c.array("mass")
         on = 1.0 if self.resistances else 0.0
         c0, c1, c2 = (on * coef for coef in davis_coefficients(mass, c.array("axles"), c.resistance_factors))
-        self.veh = kern.VehicleArrays(
-            mass=mass, inv_mass=1.0 / mass, half_bogie=0.5 * c.array("bogie_centres"), offset=c.array("coupling_offset"),
-            c0=c0, c1=c1, c2=c2, curving_coef=on * CURVING_N_PER_KG_M * mass, gravity_coef=on * G * mass,
-            prescribed=np.zeros(n, dtype=np.bool_))
+        # The named tuples' arrays are rows of a few packed arrays, which the kernel call passes (advance_packed).
+        self._vf = np.array([mass, 1.0 / mass, 0.5 * c.array("bogie_centres"), c.array("coupling_offset"),
+                             c0, c1, c2, on * CURVING_N_PER_KG_M * mass, on * G * mass], dtype=float)
+        self.veh = kern.VehicleArrays(*self._vf, prescribed=np.zeros(n, dtype=np.bool_))
         length = c.array("length")
         laws, law_of = [], []
         for ct in c.connections:
@@ -107,25 +107,26 @@ class LTDTrain:
         # segment slopes of the envelopes (the padding beyond tab_n is never read)
         dx = np.diff(tab[0], axis=1)
         slopes = lambda f: np.concatenate([np.diff(f, axis=1) / dx, np.zeros((f.shape[0], 1))], axis=1)
-        self.con = kern.ConnectionArrays(
-            nominal=(0.5 * length[:-1] - off[:-1]) + (0.5 * length[1:] - off[1:]),
-            half_slack=np.array([0.5 * ct.slack for ct in c.connections]),
-            damping=np.array([ct.damping for ct in c.connections]),
-            k_locked=np.array([ct.tables[3] for ct in c.connections]),
-            law=self._law_of, tab_n=tab_n, tab_x=tab[0].copy(), tab_lo=tab[1].copy(), tab_up=tab[2].copy(),
-            tab_dlo=slopes(tab[1]), tab_dup=slopes(tab[2]))
+        self._cf = np.array([(0.5 * length[:-1] - off[:-1]) + (0.5 * length[1:] - off[1:]),
+                             [0.5 * ct.slack for ct in c.connections], [ct.damping for ct in c.connections],
+                             [ct.tables[3] for ct in c.connections]], dtype=float).reshape(4, n - 1)
+        self._tabs = np.stack([tab[0], tab[1], tab[2], slopes(tab[1]), slopes(tab[2])])
+        self.con = kern.ConnectionArrays(*self._cf, self._law_of, tab_n, *self._tabs)
         self._build_locomotives()
         tb = self.track.tables()
         self.trk = kern.TrackArrays(
             planar=bool(self.track.planar), ds=float(tb.ds), x=tb.x, y=tb.y, tx=tb.tx, ty=tb.ty,
             curvature=tb.curvature, gradient=tb.gradient, s_min=0.0, s_max=float(self.track.length))
-        z = lambda: np.zeros(n)
-        zc = lambda: np.zeros(n - 1)
-        self.work = kern.Work(gx=z(), gy=z(), gdx=z(), gdy=z(), hx=z(), hy=z(), hdx=z(), hdy=z(), fc=z(),
-                              ftrac=z(), fres=z(), presc_force=z(), delta=zc(), force=zc(), jf=zc(), jr=zc(), ex=zc(), ey=zc(),
-                              cell=np.zeros(n - 1, dtype=np.int64))
-        self._presc = [z(), z(), z(), z()]
+        self._wv = np.zeros((len(kern.WORK_VEH_ROWS), n))
+        self._wc = np.zeros((len(kern.WORK_CON_ROWS), n - 1))
+        self.work = kern.Work(*self._wv, *self._wc, cell=np.zeros(n - 1, dtype=np.int64),
+                              end_ok=np.zeros(1, dtype=np.int64))
+        self._presc_arr = np.zeros((4, n))        # s0, v0, a0, j0 of the prescribed vehicles
+        self._presc = list(self._presc_arr)
         self._presc_t0 = 0.0
+        self._presc_index, self._presc_idx = {}, None     # last checked vehicle list -> index array
+        self._steps = {}                          # macro-step [s] -> number of steps
+        self._info = np.zeros(3)
 
     def _build_locomotives(self):
         c = self.consist
@@ -154,6 +155,7 @@ class LTDTrain:
             self._trac_tables = (types[0].table()[0], np.stack([tr.table()[1] for tr in types])) if types \
                 else (1.0, np.zeros((1, 17, 2)))
         dv, trac = self._trac_tables
+        self._kargs = None                        # the kernel's argument list holds the old arrays
         self.loc = kern.LocoArrays(
             index=idx, delay=np.array([self.driver.remote_delay if i in remote else 0.0 for i in idx]),
             traction=np.array(type_of, dtype=np.int64), traj_n=traj_n, traj_t=traj_t, traj_level=traj_l,
@@ -183,14 +185,15 @@ class LTDTrain:
         if abs(n0 * self.dt - start_time) > 1e-9 * max(1.0, abs(start_time)):
             raise ModelError(f"start_time: {start_time} s is not a whole multiple of dt = {self.dt} s")
         nc = self.consist.n_connections
-        self.state = kern.State(step=np.array([n0], dtype=np.int64), s=centres.astype(float),
-                                v=np.full(self.consist.n_vehicles, float(speed)), f_el=np.zeros(nc),
-                                x_prev=np.zeros(nc), delta_prev=np.zeros(nc), f_prev=np.zeros(nc),
-                                presc_work=np.zeros(self.consist.n_vehicles))
+        self._sv = np.zeros((len(kern.STATE_VEH_ROWS), self.consist.n_vehicles))
+        self._sv[0], self._sv[1] = centres, float(speed)
+        self._sc = np.zeros((len(kern.STATE_CON_ROWS), nc))
+        self.state = kern.State(np.array([n0], dtype=np.int64), self._sv[0], self._sv[1], *self._sc, self._sv[2])
         if np.any(centres - self.veh.half_bogie < 0) or np.any(centres + self.veh.half_bogie > self.track.length):
             raise ModelError(f"initial front_position: {front_position} m puts the train off the track "
                              f"(track 0..{self.track.length:.1f} m, train {self.consist.length:.1f} m)")
         self.energy_acc = np.zeros(4)
+        self._kargs = None
         self._evaluate_now()                   # the kernel's end-state pass: deflections at the start
         self.state.delta_prev[:] = self.work.delta
         self._stored0 = self.stored_energy()
@@ -206,15 +209,24 @@ class LTDTrain:
 
         ``tau`` runs from the current time. Vehicles not listed are integrated; an empty list clears it.
         """
-        idx = np.asarray(indices, dtype=np.int64)
-        if idx.size and (idx.min() < 0 or idx.max() >= self.consist.n_vehicles):
-            raise ModelError(f"prescribed vehicles: {idx.tolist()} outside 0..{self.consist.n_vehicles - 1}")
-        self.veh.prescribed[:] = False
-        self.veh.prescribed[idx] = True
-        self._presc[0][idx] = s0
-        self._presc[1][idx] = v0
-        self._presc[2][idx] = 0.0 if a0 is None else a0
-        self._presc[3][idx] = 0.0 if j0 is None else j0
+        # The master calls this every macro-step with the same vehicles: reuse the checked index array.
+        key = indices if type(indices) is tuple else tuple(indices) if type(indices) is list else None
+        idx = self._presc_index.get(key) if key is not None else None
+        if idx is None:
+            idx = np.asarray(indices, dtype=np.int64)
+            if idx.size and (idx.min() < 0 or idx.max() >= self.consist.n_vehicles):
+                raise ModelError(f"prescribed vehicles: {idx.tolist()} outside 0..{self.consist.n_vehicles - 1}")
+            if key is not None and all(type(i) is int for i in key):
+                self._presc_index = {key: idx}
+        if idx is not self._presc_idx:
+            self.veh.prescribed[:] = False
+            self.veh.prescribed[idx] = True
+            self._presc_idx = idx
+        p = self._presc
+        p[0][idx] = s0
+        p[1][idx] = v0
+        p[2][idx] = 0.0 if a0 is None else a0
+        p[3][idx] = 0.0 if j0 is None else j0
         self._presc_t0 = self.time
 
     # ---- stepping -----------------------------------------------------------------------------------------
@@ -240,10 +252,11 @@ class LTDTrain:
             raise ModelError("do_step: call initialize() first")
         if self.finished:
             return False
-        n = self.steps_for(h)
-        info = np.zeros(3)
-        status = kern.advance(self.dt, n, self.veh, self.con, self.loc, self.trk, self.state, self.work,
-                              self._presc_t0, *self._presc, self.energy_acc, self.force_limit, info)
+        n = self._steps.get(h)
+        if n is None:
+            n = self._steps[h] = self.steps_for(h)
+        info = self._info
+        status = self._advance(n, self.force_limit)
         self.outputs_valid = True
         if status == kern.OK:
             return True
@@ -288,11 +301,28 @@ class LTDTrain:
         w = self.work
         return w.force.copy(), np.stack([w.ex, w.ey], axis=1)
 
+    def connection_force_arrays(self):
+        """The arrays behind :meth:`connection_forces_now`, not copied (read-only views for a hot path):
+        ``(force, ex, ey)``, each (n_conn,), valid until the next step."""
+        if not self.outputs_valid:
+            self._evaluate_now()
+        w = self.work
+        return w.force, w.ex, w.ey
+
     def _evaluate_now(self):
-        info = np.zeros(3)
-        kern.advance(self.dt, 0, self.veh, self.con, self.loc, self.trk, self.state, self.work, self._presc_t0,
-                     *self._presc, self.energy_acc, np.inf, info)
+        self._advance(0, np.inf)
         self.outputs_valid = True
+
+    def _advance(self, n_steps: int, force_limit: float) -> int:
+        """One call of the compiled kernel on the packed arrays; fills ``self._info`` on a status other than OK."""
+        if self._kargs is None:       # the arrays, gathered once (a do_step of the master costs microseconds)
+            loc, trk, st = self.loc, self.trk, self.state
+            self._kargs = (self._vf, self.veh.prescribed, self._cf, self._law_of, self.con.tab_n, self._tabs,
+                           loc.index, loc.delay, loc.traction, loc.traj_n, loc.traj_t, loc.traj_level, loc.trac_dv,
+                           loc.trac_force, trk.planar, trk.ds, trk.x, trk.y, trk.tx, trk.ty, trk.curvature,
+                           trk.gradient, trk.s_min, trk.s_max, st.step, self._sv, self._sc, self._wv, self._wc,
+                           self.work.cell, self.work.end_ok, self._presc_arr, self.energy_acc, self._info)
+        return kern.advance_packed(self.dt, n_steps, self._presc_t0, force_limit, *self._kargs)
 
     def kinetic_energy(self, prescribed: bool | None = None) -> float:
         """Kinetic energy [J] of all vehicles, or of the prescribed (True) or integrated (False) ones only."""
@@ -339,4 +369,5 @@ class LTDTrain:
             dst[:] = src
         self._presc_t0 = t0
         self.veh.prescribed[:] = mask
+        self._presc_idx = None                    # the mask is no longer that of the cached index array
         self.outputs_valid = False

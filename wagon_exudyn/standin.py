@@ -16,7 +16,7 @@ import math
 
 from ltd_core.resistance import CURVING_N_PER_KG_M, G, V_REST, davis_coefficients
 from wagon_exudyn.stepping import CoroutineSolver, quiet_settings
-from wagon_exudyn.unit import WagonUnit
+from wagon_exudyn.unit import CarbodyMotion, WagonUnit
 
 
 class RigidWagonStandIn(WagonUnit):
@@ -120,6 +120,11 @@ class RigidWagonStandIn(WagonUnit):
         a = self._mbs.GetNodeOutput(self._node, exu.OutputVariableType.Acceleration)[0]
         return {"time": self.time, "s": float(s), "v": float(v), "a": float(a), "coupler_work": self.coupler_work,
                 "resistance_work": self.resistance_work, "kinetic": 0.5 * self.vehicle.mass * v * v}
+
+    def motion(self) -> CarbodyMotion:
+        s, v = self._state()
+        a = self._mbs.GetNodeOutput(self._node, exu.OutputVariableType.Acceleration)[0]
+        return CarbodyMotion(self.time, float(s), float(v), float(a))
 
     def get_state(self):
         """Coordinates and velocities of the system (generalized-alpha's internal accelerations are not

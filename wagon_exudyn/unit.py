@@ -1,7 +1,8 @@
 """The co-simulation interface of a wagon modelled in Exudyn (the detailed wagon and its rigid stand-in).
 
 Lifecycle (as an FMI co-simulation unit): construct (set up), :meth:`WagonUnit.initialize`, then per
-macro-step :meth:`set_coupler_loads` and :meth:`do_step`; :meth:`outputs` reads the results and
+macro-step :meth:`set_coupler_loads`, :meth:`do_step` and :meth:`motion` (the carbody's motion, all the master
+needs per macro-step, cheap); :meth:`outputs` reads all results (wheel forces, energies: at output instants) and
 :meth:`get_state`/:meth:`set_state` save and restore; :meth:`close` ends the solve.
 
 Inputs are the coupler forces at the wagon's front and rear coupling points, in the track frame
@@ -13,11 +14,23 @@ acceleration ``a``, and the work done on the wagon by the coupler forces (for th
 """
 from __future__ import annotations
 
+import math
+from typing import NamedTuple
+
 import numpy as np
 
 from ltd_core.errors import ModelError
 
 FRONT, REAR = 0, 1
+
+
+class CarbodyMotion(NamedTuple):
+    """The carbody's motion along the track now, as :meth:`WagonUnit.motion` returns it."""
+
+    time: float     #: [s]
+    s: float        #: arc position of the carbody centre [m]
+    v: float        #: speed along the track [m/s]
+    a: float        #: acceleration along the track [m/s^2]
 
 
 class CouplerLoads:
@@ -30,16 +43,25 @@ class CouplerLoads:
 
     def set(self, t0: float, front, rear):
         coef = np.zeros((2, 3, 2))
+        given = []
         for end, c in ((FRONT, front), (REAR, rear)):
-            c = np.atleast_2d(np.asarray(c, float))
-            if c.shape[1] != 2 or c.shape[0] > 3:
+            c = np.asarray(c, float)
+            if c.ndim < 2:
+                c = c.reshape(1, -1)
+            if c.ndim != 2 or c.shape[1] != 2 or c.shape[0] > 3:
                 raise ModelError(f"coupler loads: coefficients of shape {c.shape} are not allowed; give up to 3 "
                                  "rows (c0, c1, c2) of (longitudinal, lateral) [N, N/s, N/s^2]")
-            if not np.all(np.isfinite(c)):
-                raise ModelError(f"coupler loads: non-finite force coefficients {c.tolist()}")
             coef[end, :c.shape[0]] = c
+            given.append(c)
+        # Set every macro-step (a hot path): one test of the sum, the test of each element only when it fails.
+        flat = coef.ravel().tolist()
+        if not math.isfinite(sum(flat)):
+            for c in given:
+                if not np.all(np.isfinite(c)):
+                    raise ModelError(f"coupler loads: non-finite force coefficients {c.tolist()}")
         self.t0, self.coef = float(t0), coef
-        self._sums = tuple(float(x) for x in coef[:, :, 0].sum(axis=0))
+        # longitudinal sums of both ends per coefficient; flat index = 6 end + 2 coefficient + component
+        self._sums = (flat[0] + flat[6], flat[2] + flat[8], flat[4] + flat[10])
 
     def at(self, t: float) -> np.ndarray:
         """Forces (2 ends, 2 components) [N] at time t [s]."""
@@ -74,6 +96,11 @@ class WagonUnit:
 
     def outputs(self) -> dict:
         raise NotImplementedError
+
+    def motion(self) -> CarbodyMotion:
+        """The carbody's time, s, v, a now; subclasses read them without evaluating the full outputs."""
+        o = self.outputs()
+        return CarbodyMotion(o["time"], o["s"], o["v"], o["a"])
 
     def coupling_point_velocities(self) -> np.ndarray:
         """Velocities (2 ends, 2 components: along and across the track) [m/s] of the coupling points."""

@@ -179,3 +179,33 @@ def test_train_reaching_track_end_stops_cleanly():
         if not going:
             break
     assert not going and "end of the track" in train.finished
+
+
+def _step_pairs(edit=None, n=300):
+    """Two trains of benchmark-curved stepped 1 ms a call, with a prescribed vehicle: ``a`` as the master
+    drives it, ``b`` with the kept end-state values thrown away before every call (full evaluation)."""
+    sc = load_scenario("benchmark-curved")
+    a, b = (LTDTrain(sc.consist, sc.track, sc.driver, dt=sc.dt).initialize(4440.0, 15.0, 30.0) for _ in range(2))
+    for k in range(n):
+        for t in (a, b):
+            t.set_prescribed_motion([10], [float(t.state.s[10])], [15.0 + 1e-4 * k], [0.01], [0.0])
+            if edit is not None and k == n // 2:
+                edit(t)
+        b.work.end_ok[0] = 0
+        a.do_step(1e-3)
+        b.do_step(1e-3)
+    return a, b
+
+
+@pytest.mark.parametrize("edit", [None, lambda t: t.state.v.__setitem__(20, t.state.v[20] + 0.05),
+                                  lambda t: t.state.f_el.__setitem__(5, t.state.f_el[5] + 1e3)],
+                         ids=["untouched", "speed edited", "gear force edited"])
+def test_kept_end_state_pass_changes_nothing(edit):
+    """Reusing the last call's end-state pass for the next call's first step is exact, and an edit of the
+    state between calls (speed, draft gear state) is seen, not hidden behind the kept values."""
+    a, b = _step_pairs(edit)
+    assert a.work.end_ok[0] == 1
+    for key in ("s", "v", "f_el", "x_prev", "presc_work"):
+        assert np.array_equal(getattr(a.state, key), getattr(b.state, key)), key
+    assert np.array_equal(a.energy_acc, b.energy_acc)
+    assert np.array_equal(a.outputs()["connection_force"], b.outputs()["connection_force"])
