@@ -64,11 +64,10 @@ def _extrapolate_coefficients(history, h, order):
 
 
 def _end_loads(coef):
-    """Front and rear load polynomials, each (3, 2): rows (c0, c1, c2) of (longitudinal, lateral), from the
-    coefficients over the components (front long, front lat, rear long, rear lat)."""
+    """Front and rear load polynomials, each three rows (c0, c1, c2) of (longitudinal, lateral), as tuples of
+    floats, from the coefficients over the components (front long, front lat, rear long, rear lat)."""
     c0, c1, c2 = coef
-    e = np.array(c0[:2] + c1[:2] + c2[:2] + c0[2:] + c1[2:] + c2[2:]).reshape(2, 3, 2)
-    return e[0], e[1]
+    return (c0[:2], c1[:2], c2[:2]), (c0[2:], c1[2:], c2[2:])
 
 
 class Master:

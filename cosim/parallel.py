@@ -54,8 +54,8 @@ def _serve(conn, factory, index, scenario_data):
 
 
 def _plain(c):
-    """Load coefficients as (nested) lists of floats: a small pickle of exactly the same float64 values."""
-    return np.asarray(c, float).tolist()
+    """Load coefficients as (nested) sequences of floats: a small pickle of exactly the same float64 values."""
+    return c if type(c) is tuple else np.asarray(c, float).tolist()     # the master's: tuples of floats
 
 
 class ProcessUnit:

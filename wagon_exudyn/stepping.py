@@ -11,12 +11,17 @@ Two ways of handing control back:
 
 * a greenlet (about 1 us a switch). pybind11 keeps a per-thread stack of call frames that must unwind in
   order, so a thread can host only one suspended solve: the first live solver of a thread uses it;
-* an OS thread per solver, handing a lock back and forth (about 40 us a macro-step), for every further solver
-  of the same thread.
+* an OS thread per solver, handing a lock back and forth, for every further solver of the same thread.
+  While such threads exist, they and the thread that drives them are kept on one CPU: a hand-off then is a
+  switch on that CPU (about 8 us here) instead of waking a thread on the other CPU, which on a loaded
+  (virtual) machine took 150 us and more per macro-step. The threads run one at a time anyway (the lock
+  hands control back and forth), so nothing runs in parallel that could use the other CPU; the driving
+  thread's CPU set is restored when its last hand-off thread ends.
 """
 from __future__ import annotations
 
 import math
+import os
 import threading
 
 import exudyn as exu
@@ -31,6 +36,63 @@ _MAX_STEPS = 1_000_000_000
 # Threads that host a suspended greenlet solve (see the module docstring).
 _greenlet_threads: set = set()
 _greenlet_lock = threading.Lock()
+
+
+def _current_cpu() -> int | None:
+    """The CPU the calling thread runs on now (Linux), or None."""
+    try:
+        with open("/proc/thread-self/stat") as f:
+            return int(f.read().rsplit(")", 1)[1].split()[36])     # field 39, 'processor'
+    except (OSError, ValueError, IndexError):
+        return None
+
+
+class _CpuPin:
+    """Keeps the threads of a hand-off on the CPU of the thread that drives them (see the module docstring).
+
+    Per driving thread (native id): its CPU set before, the CPU chosen and how many hand-off threads use it.
+    Where CPU sets cannot be read or set, nothing is pinned.
+    """
+
+    def __init__(self):
+        self._lock = threading.Lock()
+        self._drivers = {}
+
+    def acquire(self) -> tuple[int, int] | None:
+        """Pin the calling (driving) thread; returns (its native id, the CPU) for the hand-off thread."""
+        tid = threading.get_native_id()
+        with self._lock:
+            entry = self._drivers.get(tid)
+            if entry is None:
+                try:
+                    saved = os.sched_getaffinity(0)
+                    cpu = _current_cpu()
+                    cpu = cpu if cpu in saved else min(saved)
+                    os.sched_setaffinity(0, {cpu})
+                except (AttributeError, OSError, ValueError):
+                    return None
+                entry = self._drivers[tid] = [saved, cpu, 0]
+            entry[2] += 1
+            return tid, entry[1]
+
+    def release(self, pinned: tuple[int, int] | None):
+        if pinned is None:
+            return
+        tid, _ = pinned
+        with self._lock:
+            entry = self._drivers.get(tid)
+            if entry is None:
+                return
+            entry[2] -= 1
+            if entry[2] == 0:
+                del self._drivers[tid]
+                try:
+                    os.sched_setaffinity(tid, entry[0])
+                except OSError:          # the driving thread has ended
+                    pass
+
+
+_cpu_pin = _CpuPin()
 
 
 def _horizon(step_size: float) -> float:
@@ -83,6 +145,7 @@ class CoroutineSolver:
         self.result = None
         self.error = None
         self._backend = None
+        self._pinned = None
         mbs.SetPreStepUserFunction(self._pre_step)
 
     # ---- the solver side ---------------------------------------------------------------------------------
@@ -99,6 +162,11 @@ class CoroutineSolver:
 
     def _solve(self):
         try:
+            if self._backend == "thread" and self._pinned is not None:
+                try:
+                    os.sched_setaffinity(0, {self._pinned[1]})     # this hand-off thread beside its driver
+                except OSError:
+                    pass
             self.result = exu.SolveDynamic(self.mbs, self.settings, updateInitialValues=False)
         except BaseException as exc:      # a user function raised: report it to the caller
             self.error = exc
@@ -141,6 +209,7 @@ class CoroutineSolver:
             self._g.switch()
         else:
             self._backend = "thread"
+            self._pinned = _cpu_pin.acquire()
             self._to_solver, self._to_caller = threading.Lock(), threading.Lock()
             self._to_solver.acquire()
             self._to_caller.acquire()
@@ -172,6 +241,8 @@ class CoroutineSolver:
         if self._backend == "greenlet":
             with _greenlet_lock:
                 _greenlet_threads.discard(self._thread_id)
+        _cpu_pin.release(self._pinned)
+        self._pinned = None
         self._backend = None
 
     def stop(self):

@@ -42,6 +42,15 @@ class CouplerLoads:
         self._sums = (0.0, 0.0, 0.0)
 
     def set(self, t0: float, front, rear):
+        if (type(front) is tuple and type(rear) is tuple and len(front) == 3 == len(rear)
+                and all(type(r) is tuple and len(r) == 2 for r in front + rear)):
+            # the master's form, every macro-step: three (longitudinal, lateral) rows of floats for each end
+            flat = front[0] + front[1] + front[2] + rear[0] + rear[1] + rear[2]
+            coef = np.array(flat, float).reshape(2, 3, 2)
+            if math.isfinite(sum(flat)) or np.all(np.isfinite(coef)):
+                self.t0, self.coef = float(t0), coef
+                self._sums = (flat[0] + flat[6], flat[2] + flat[8], flat[4] + flat[10])
+                return
         coef = np.zeros((2, 3, 2))
         given = []
         for end, c in ((FRONT, front), (REAR, rear)):

@@ -1,0 +1,62 @@
+"""Macro-steps from inside one continuous Exudyn solve: both hand-off backends give the continuous run."""
+import os
+
+import exudyn as exu
+import numpy as np
+import pytest
+
+from wagon_exudyn.stepping import CoroutineSolver, quiet_settings
+
+H = 1e-3
+
+
+def _oscillator():
+    """A 2 kg mass on a 800 N/m spring with light damping (20 rad/s), released from 0.1 m."""
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    ground = mbs.CreateGround()
+    mass = mbs.CreateMassPoint(mass=2.0, referencePosition=[0.1, 0.0, 0.0], gravity=[0.0, 0.0, 0.0])
+    mbs.CreateSpringDamper(itemNumbers=[ground, mass], stiffness=800.0, damping=0.4, referenceLength=0.0)
+    mbs.Assemble()
+    return sc, mbs
+
+
+def _position(mbs):
+    """Coordinates of the mass [m] (its displacement from the reference point 0.1 m, plus that point)."""
+    return 0.1 + np.array(mbs.systemData.GetODE2Coordinates())
+
+
+def test_greenlet_and_thread_solvers_step_like_one_continuous_solve():
+    """Two solvers driven from one thread: the first pauses in a greenlet, the second in a hand-off thread.
+    Macro-steps of 5 steps give both the same trajectory, bit for bit, and it oscillates as it should."""
+    systems = [_oscillator() for _ in range(2)]
+    solvers = [CoroutineSolver(mbs, quiet_settings(H), H) for _, mbs in systems]
+    for s in solvers:
+        s.start(0.0)
+    try:
+        assert [s._backend for s in solvers] == ["greenlet", "thread"]
+        if hasattr(os, "sched_getaffinity") and solvers[1]._pinned is not None:
+            assert len(os.sched_getaffinity(0)) == 1          # the driver sits on its hand-off thread's CPU
+        x = []
+        for k in range(1, 101):
+            for s in solvers:
+                s.advance_to(5 * k * H)
+            a, b = (_position(mbs) for _, mbs in systems)
+            assert np.array_equal(a, b)
+            x.append(a[0])
+        x = np.array(x)
+        crossings = np.count_nonzero(np.diff(np.sign(x)) != 0)
+        assert crossings == 3                # 0.5 s at 20 rad/s: 1.6 periods, three zero crossings
+        assert 0.08 < x.max() < 0.1
+    finally:
+        affinity = os.sched_getaffinity(0) if hasattr(os, "sched_getaffinity") else None
+        for s in reversed(solvers):
+            s.stop()
+    if affinity is not None:
+        assert os.sched_getaffinity(0) >= affinity       # the driver's CPU set is back once no thread needs it
+
+
+def test_advance_before_start_is_refused():
+    _, mbs = _oscillator()
+    with pytest.raises(Exception, match="not running"):
+        CoroutineSolver(mbs, quiet_settings(H), H).advance_to(H)
