@@ -1,8 +1,19 @@
 """Speed of the co-simulation on benchmark-curved over a fixed window.
 
 Prints ``name: value unit`` lines: the wall time of the all-simplified run, of each detailed wagon alone, of
-the mixed run with one and with two detailed wagons (sequential, and parallel with one process per wagon),
-then ``master_overhead_fraction``, ``parallel_two_wagons_ratio`` and ``sweep_speedup_2_workers``.
+the mixed run with one and with two detailed wagons (sequential, and parallel), then
+``master_overhead_fraction``, ``parallel_two_wagons_ratio`` and ``sweep_speedup_2_workers``.
+
+- A short mixed run first loads what every run needs once per process (imports, compiled kernels, the contact
+  table): the timed runs are what a second run costs; the warm-up's time is printed too.
+- The parts of the master overhead are the LTD core alone and the wagon alone *replaying the coupler loads it
+  saw in the mixed run*: the same inputs, so the same trajectory to the bit (checked), hence the same work for
+  the solver. The wagon alone at rest (also printed) does less work (no creep, no suspension motion), which
+  would be booked as master overhead.
+- Parallel runs print the whole wall time (process start-up included) and the stepping alone (from after the
+  units are initialised, ``Results.attrs["wall_time_s"]``); both ratios are printed.
+- The sweep runs 4 cases of the whole window on 1 and on 2 workers. A user's sweep (``--positions 2:52`` over
+  a scenario) runs cases of minutes, so per-case start-up weighs less than here.
 
 Run: ``python benchmarks/cosim.py [--wagon detailed|standin] [--window 20] [--macro-step 0.001]``.
 """
@@ -18,27 +29,54 @@ sys.path[:] = [p for p in sys.path if pathlib.Path(p or ".").resolve() != _here]
 import cosim                                        # noqa: E402
 from cosim.simulation import WAGON_MODELS           # noqa: E402
 from cosim.sweep import sweep                       # noqa: E402
+from ltd_core.train import LTDTrain                 # noqa: E402
 from scenarios.loader import load_scenario          # noqa: E402
 
+_recorded = []
 
-def wagon_alone(model, index, sc, window, h):
-    """Wall time of one wagon unit stepped alone over the window (no coupler loads)."""
+
+def _recording(index, scenario):
+    """The benchmark's wagon model, recording the coupler loads the master gives it (for the replay)."""
+    unit = WAGON_MODELS[_recording.model](index, scenario)
+    set_loads = unit.set_coupler_loads
+
+    def record(front, rear):
+        _recorded.append((front, rear))
+        set_loads(front, rear)
+    unit.set_coupler_loads = record
+    return unit
+
+
+def _start(sc, index):
+    """The wagon's start (s, v) exactly as the master gives it (the LTD core's initial state)."""
+    tr = LTDTrain(sc.consist, sc.track, sc.driver, dt=sc.dt).initialize(sc.front_position)
+    return float(tr.state.s[index]), float(tr.state.v[index])
+
+
+def wagon_alone(model, index, sc, window, h, loads=None):
+    """Wall time of one wagon unit stepped alone over the window: at rest (no coupler loads) or driven by
+    recorded loads. Returns (wall time, final motion)."""
     unit = WAGON_MODELS[model](index, sc)
-    consist = sc.consist
-    s0 = sc.front_position - sum(v.length for v in consist.vehicles[:index]) - 0.5 * consist.vehicles[index].length
-    unit.initialize(0.0, s0, 0.0)
+    unit.initialize(0.0, *_start(sc, index))
     t0 = time.perf_counter()
-    for _ in range(round(window / h)):
-        unit.do_step(h)
+    if loads is None:
+        for _ in range(round(window / h)):
+            unit.do_step(h)
+    else:
+        for front, rear in loads:
+            unit.set_coupler_loads(front, rear)
+            unit.do_step(h)
     wall = time.perf_counter() - t0
+    motion = unit.motion()
     unit.close()
-    return wall
+    return wall, motion
 
 
 def timed(**kw):
+    """Wall time of a run, the part of it from after initialisation, and its results."""
     t0 = time.perf_counter()
-    cosim.run("benchmark-curved", **kw)
-    return time.perf_counter() - t0
+    res = cosim.run("benchmark-curved", **kw)
+    return time.perf_counter() - t0, res.attrs["wall_time_s"], res
 
 
 def main():
@@ -50,31 +88,43 @@ def main():
     sc = load_scenario("benchmark-curved")
     w, h = a.window, a.macro_step
     print(f"# wagon model: {a.wagon}, window {w} s, macro-step {h} s")
-    ltd = timed(t_end=w)
+    warm, _, _ = timed(t_end=sc.output_interval, detailed=[2], wagon=a.wagon, macro_step=h)
+    print(f"warm_up_wall_s: {warm:.2f} s  # first mixed run of the process: imports, kernels, contact table")
+    ltd, _, _ = timed(t_end=w)
     print(f"all_simplified_wall_s: {ltd:.2f} s")
-    alone = {i: wagon_alone(a.wagon, i, sc, w, h) for i in (2, 26)}
+    alone = {i: wagon_alone(a.wagon, i, sc, w, h)[0] for i in (2, 26)}
     for i, t in alone.items():
-        print(f"wagon_{i}_alone_wall_s: {t:.2f} s")
-    one = timed(t_end=w, detailed=[2], wagon=a.wagon, macro_step=h)
+        print(f"wagon_{i}_alone_wall_s: {t:.2f} s  # at rest, no coupler loads")
+    _recorded.clear()
+    _recording.model = a.wagon
+    one, _, one_res = timed(t_end=w, detailed=[2], wagon=_recording, macro_step=h)
     print(f"mixed_one_sequential_wall_s: {one:.2f} s")
-    two = timed(t_end=w, detailed=[2, 26], wagon=a.wagon, macro_step=h)
+    replay, motion = wagon_alone(a.wagon, 2, sc, w, h, loads=list(_recorded))
+    same = motion.s == one_res.groups["detailed/vehicle_2"]["carbody_position"][-1]
+    print(f"wagon_2_replay_wall_s: {replay:.2f} s  # alone, driven by the coupler loads it saw in the mixed run "
+          f"({'the same' if same else 'NOT the same'} end position, bit for bit)")
+    two, _, _ = timed(t_end=w, detailed=[2, 26], wagon=a.wagon, macro_step=h)
     print(f"mixed_two_sequential_wall_s: {two:.2f} s")
-    one_par = timed(t_end=w, detailed=[2], wagon=a.wagon, macro_step=h, order="jacobi", parallel=True)
-    print(f"mixed_one_parallel_wall_s: {one_par:.2f} s  # jacobi, wagon in its own process (start-up included)")
-    two_par = timed(t_end=w, detailed=[2, 26], wagon=a.wagon, macro_step=h, order="jacobi", parallel=True)
-    print(f"mixed_two_parallel_wall_s: {two_par:.2f} s  # jacobi, one process per wagon (start-up included)")
-    parts = ltd + alone[2]
-    print(f"master_overhead_fraction: {(one - parts) / parts:.3f}  # (mixed one - LTD alone - wagon alone) / (LTD + wagon)")
-    print(f"parallel_two_wagons_ratio: {two_par / one:.3f}  # two wagons in parallel / one wagon sequential")
+    par = {}
+    for det in ([2], [2, 26]):
+        par[len(det)] = timed(t_end=w, detailed=det, wagon=a.wagon, macro_step=h, order="jacobi", parallel=True)
+    print(f"mixed_one_parallel_wall_s: {par[1][0]:.2f} s  # jacobi, the wagon stepped beside the LTD core")
+    print(f"mixed_two_parallel_wall_s: {par[2][0]:.2f} s  # jacobi, wagon 26 in its own process (start-up included)")
+    print(f"mixed_two_parallel_stepping_wall_s: {par[2][1]:.2f} s  # the same run from after initialisation")
+    parts = ltd + replay
+    print(f"master_overhead_fraction: {(one - parts) / parts:.3f}  # (mixed one - LTD alone - wagon replay) / (LTD + replay)")
+    print(f"master_overhead_per_macro_step_us: {(one - parts) / round(w / h) * 1e6:.1f} us")
+    print(f"parallel_two_wagons_ratio: {par[2][0] / one:.3f}  # two wagons in parallel / one wagon sequential")
+    print(f"parallel_two_wagons_stepping_ratio: {par[2][1] / one:.3f}  # the same without process start-up")
     with tempfile.TemporaryDirectory() as d:
-        kw = dict(t_end=w / 2, wagon=a.wagon, macro_step=h)
+        kw = dict(t_end=w, wagon=a.wagon, macro_step=h)
         t0 = time.perf_counter()
         sweep(sc, "2:6", output_dir=pathlib.Path(d) / "w1", workers=1, **kw)
         s1 = time.perf_counter() - t0
         t0 = time.perf_counter()
         sweep(sc, "2:6", output_dir=pathlib.Path(d) / "w2", workers=2, **kw)
         s2 = time.perf_counter() - t0
-    print(f"sweep_1_worker_wall_s: {s1:.2f} s  # 4 cases of {w / 2} s")
+    print(f"sweep_1_worker_wall_s: {s1:.2f} s  # 4 cases of {w} s")
     print(f"sweep_2_workers_wall_s: {s2:.2f} s")
     print(f"sweep_speedup_2_workers: {s1 / s2:.2f}")
 

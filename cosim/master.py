@@ -167,6 +167,8 @@ class Master:
         for w, f in zip(self.wagons, self._interface_forces()):
             w.forces = [f]
         self._indices = [w.index for w in self.wagons]
+        self._remote = [w for w in self.wagons if w.finish is not None]
+        self._local = [w for w in self.wagons if w.finish is None]
         self._prescribe_extrapolated()
         return self
 
@@ -198,16 +200,19 @@ class Master:
         self.train.set_prescribed_motion(self._indices, s0, v0, a0, j0)
 
     def _start_wagons(self, loads):
-        """Set the loads and start every wagon's step; units in other processes run concurrently."""
+        """Set the loads and start every wagon's step: first those in other processes (they run concurrently),
+        then those in this process (they step here meanwhile)."""
         h = self.h
         for w, c in zip(self.wagons, loads):
             w.unit.set_coupler_loads(*_end_loads(c))
+        for w in self._remote:
+            w.start(h)
+        for w in self._local:
             w.start(h)
 
     def _finish_wagons(self):
-        for w in self.wagons:
-            if w.finish is not None:
-                w.finish()
+        for w in self._remote:
+            w.finish()
 
     def _step_wagons(self, loads):
         self._start_wagons(loads)

@@ -1,5 +1,9 @@
 """Wagon units in their own processes, so that several detailed wagons (and the LTD core) step in parallel.
 
+:class:`cosim.simulation.Simulation` with ``parallel=True`` keeps the first detailed wagon in its own process
+(stepped there while the others step in theirs) and gives every other wagon a :class:`ProcessUnit`: N wagons
+run in N processes, one per core of an N-core machine, and the main process computes instead of waiting.
+
 Exudyn holds the GIL while it solves, so threads cannot run two wagons at once; processes can. A
 :class:`ProcessUnit` has the interface of a :class:`wagon_exudyn.unit.WagonUnit` and forwards every call over a
 pipe to the real unit in a child process. :meth:`ProcessUnit.start_step` sends the step and returns at once,

@@ -131,8 +131,10 @@ class Simulation:
     order, extrapolation, iterations
         See :class:`cosim.master.Master`.
     parallel : bool
-        Run each detailed wagon in its own process (:mod:`cosim.parallel`): the wagons step concurrently with
-        each other, and with the LTD core under ``order="jacobi"``. The factory must be a module-level function.
+        Step the detailed wagons concurrently (:mod:`cosim.parallel`): the first one in this process beside the
+        LTD core, every other one in its own process, so that N wagons use N processes (one per core on a
+        machine with N cores) and none waits idle for the others. Under ``order="jacobi"`` the LTD core steps
+        concurrently too. The factory must be a module-level function.
     """
 
     def __init__(self, scenario, *, detailed=(), wagon="detailed", macro_step: float | None = None,
@@ -157,9 +159,10 @@ class Simulation:
                 raise CosimError(f"wagon: {wagon!r} is not allowed; it must be one of {sorted(WAGON_MODELS)} "
                                  "or a factory f(vehicle_index, scenario)")
             h = sc.dt if macro_step is None else float(macro_step)
-            if parallel:
+            if parallel:        # the processes start first: they import and build while this one builds its own
                 from cosim.parallel import ProcessUnit
-                units = {i: ProcessUnit(factory, i, sc) for i in self.detailed}
+                units = {i: ProcessUnit(factory, i, sc) for i in self.detailed[1:]}
+                units[self.detailed[0]] = factory(self.detailed[0], sc)
             else:
                 units = {i: factory(i, sc) for i in self.detailed}
             self.master = Master(self.train, units, macro_step=h, order=order, extrapolation=extrapolation,
