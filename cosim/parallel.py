@@ -19,6 +19,8 @@ same time; a reply is awaited only when its result is needed.
 from __future__ import annotations
 
 import multiprocessing as mp
+import sys
+import threading
 import traceback
 
 import numpy as np
@@ -27,9 +29,11 @@ from cosim.errors import CosimError
 from wagon_exudyn.unit import CarbodyMotion
 
 
-def _serve(conn, factory, index, scenario_data):
+def _serve(conn, factory, index, scenario_data, parent_end=None):
     """Child process: build the unit and answer calls, in order, until told to close."""
     from scenarios.loader import scenario_from_dict
+    if parent_end is not None:        # a forked child inherits the parent's end too: close it, it is not ours
+        parent_end.close()
     try:
         unit = factory(index, scenario_from_dict(scenario_data))
         conn.send(("ok", unit.step_size))
@@ -62,13 +66,27 @@ def _plain(c):
     return c if type(c) is tuple else np.asarray(c, float).tolist()     # the master's: tuples of floats
 
 
+def start_method() -> str:
+    """``"fork"`` where it is safe, else ``"spawn"``.
+
+    A forked child starts in milliseconds with the parent's modules, compiled kernels and contact table
+    loaded (a spawned one imports and loads them again: about a second). It is safe on Linux when this
+    process runs one thread and no Exudyn solve (the child would inherit held locks or a suspended solve).
+    """
+    from wagon_exudyn.stepping import live_solvers
+    if sys.platform.startswith("linux") and threading.active_count() == 1 and live_solvers() == 0:
+        return "fork"
+    return "spawn"
+
+
 class ProcessUnit:
-    """A wagon unit running in a child process (``spawn``: no state inherited from the parent).
+    """A wagon unit running in a child process (forked where that is safe, else spawned: see
+    :func:`start_method`).
 
     Parameters
     ----------
     factory : callable(index, scenario) -> WagonUnit
-        A module-level function (it is pickled to the child).
+        A module-level function (it is pickled to a spawned child).
     index : int
         Vehicle index of the wagon.
     scenario : scenarios.loader.Scenario
@@ -76,10 +94,11 @@ class ProcessUnit:
     """
 
     def __init__(self, factory, index, scenario):
-        ctx = mp.get_context("spawn")
+        method = start_method()
+        ctx = mp.get_context(method)
         self._conn, child = ctx.Pipe()
-        self._proc = ctx.Process(target=_serve, args=(child, factory, index, scenario.data), daemon=True,
-                                 name=f"wagon-{index}")
+        args = (child, factory, index, scenario.data) + ((self._conn,) if method == "fork" else ())
+        self._proc = ctx.Process(target=_serve, args=args, daemon=True, name=f"wagon-{index}")
         self._proc.start()
         child.close()           # only the child holds its end: a child that dies shows as EOF, not a hang
         self.index = index

@@ -94,6 +94,15 @@ class _CpuPin:
 
 _cpu_pin = _CpuPin()
 
+# Solves under way in this process (started and not yet released), for callers that must know, e.g. before
+# forking: a child would inherit them suspended.
+_live: set = set()
+
+
+def live_solvers() -> int:
+    """How many continuous solves of this process are under way (suspended or running)."""
+    return len(_live)
+
 
 def _horizon(step_size: float) -> float:
     """Duration [s] of the continuous solve: as many steps as Exudyn can count, at most 1e6 s."""
@@ -197,6 +206,7 @@ class CoroutineSolver:
         self.settings.timeIntegration.endTime = t0 + _horizon(self.h)
         self._boundary = t0
         self._running = True
+        _live.add(id(self))
         me = threading.get_ident()
         with _greenlet_lock:
             use_greenlet = me not in _greenlet_threads
@@ -244,6 +254,7 @@ class CoroutineSolver:
         _cpu_pin.release(self._pinned)
         self._pinned = None
         self._backend = None
+        _live.discard(id(self))
 
     def stop(self):
         """End the solve (the solver returns from its pre-step function with False)."""

@@ -26,3 +26,20 @@ def test_a_wagon_process_that_dies_raises_instead_of_hanging():
             u.do_step(sc.dt)
     finally:
         u.close()
+
+
+def test_fork_only_where_it_is_safe():
+    """No suspended solve may be inherited: with one under way the wagon processes are spawned."""
+    import threading
+    import sys
+    from cosim.parallel import start_method
+    sc = load_scenario("benchmark-curved")
+    plain = "fork" if sys.platform.startswith("linux") and threading.active_count() == 1 else "spawn"
+    assert start_method() == plain
+    u = WAGON_MODELS["standin"](3, sc)
+    u.initialize(0.0, 3000.0, 0.0)
+    try:
+        assert start_method() == "spawn"
+    finally:
+        u.close()
+    assert start_method() == plain
