@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 import os
 import threading
+import time
 
 import exudyn as exu
 import greenlet
@@ -47,52 +48,89 @@ def _current_cpu() -> int | None:
         return None
 
 
-class _CpuPin:
-    """Keeps the threads of a hand-off on the CPU of the thread that drives them (see the module docstring).
+class _Pin:
+    """The CPU shared by a driving thread and its hand-off threads (see the module docstring).
 
-    Per driving thread (native id): its CPU set before, the CPU chosen and how many hand-off threads use it.
-    Where CPU sets cannot be read or set, nothing is pinned.
+    Every :data:`REPIN_INTERVAL` the driver is let free for one hand-off, so that the kernel may wake it on
+    another CPU (two processes pinned to one CPU, say two sweep workers, would otherwise share it for good);
+    at the next hand-off all are pinned to the CPU the driver then runs on. Where CPU sets cannot be read or
+    set, nothing is pinned.
     """
 
-    def __init__(self):
-        self._lock = threading.Lock()
-        self._drivers = {}
+    def __init__(self, driver: int, saved: set, cpu: int):
+        self.driver, self.saved, self.cpu = driver, saved, cpu
+        self.threads = set()             # native ids of the hand-off threads
+        self.users = 0
+        self.free = False
+        self.next = time.monotonic() + REPIN_INTERVAL
 
-    def acquire(self) -> tuple[int, int] | None:
-        """Pin the calling (driving) thread; returns (its native id, the CPU) for the hand-off thread."""
-        tid = threading.get_native_id()
-        with self._lock:
-            entry = self._drivers.get(tid)
-            if entry is None:
-                try:
-                    saved = os.sched_getaffinity(0)
-                    cpu = _current_cpu()
-                    cpu = cpu if cpu in saved else min(saved)
-                    os.sched_setaffinity(0, {cpu})
-                except (AttributeError, OSError, ValueError):
-                    return None
-                entry = self._drivers[tid] = [saved, cpu, 0]
-            entry[2] += 1
-            return tid, entry[1]
+    def join(self):
+        """Called by a hand-off thread itself: run beside the driver."""
+        self.threads.add(threading.get_native_id())
+        try:
+            os.sched_setaffinity(0, {self.cpu})
+        except OSError:
+            pass
 
-    def release(self, pinned: tuple[int, int] | None):
-        if pinned is None:
-            return
-        tid, _ = pinned
-        with self._lock:
-            entry = self._drivers.get(tid)
-            if entry is None:
-                return
-            entry[2] -= 1
-            if entry[2] == 0:
-                del self._drivers[tid]
+    def tick(self):
+        """Called by the driver at every hand-off."""
+        if self.free:
+            cpu = _current_cpu()
+            self.cpu = cpu if cpu in self.saved else self.cpu
+            self.free = False
+            self.next = time.monotonic() + REPIN_INTERVAL
+            for tid in (self.driver, *self.threads):
                 try:
-                    os.sched_setaffinity(tid, entry[0])
-                except OSError:          # the driving thread has ended
+                    os.sched_setaffinity(tid, {self.cpu})
+                except OSError:
                     pass
+        elif time.monotonic() >= self.next:
+            try:
+                os.sched_setaffinity(self.driver, self.saved)
+                self.free = True
+            except OSError:
+                pass
 
 
-_cpu_pin = _CpuPin()
+#: Time [s] between chances for a pinned driver to move to another CPU.
+REPIN_INTERVAL = 0.5
+_pins: dict = {}                 # driving thread's native id -> _Pin
+_pins_lock = threading.Lock()
+
+
+def _pin_driver() -> _Pin | None:
+    """Pin the calling (driving) thread to its CPU, or count one more user of its pin."""
+    tid = threading.get_native_id()
+    with _pins_lock:
+        pin = _pins.get(tid)
+        if pin is None:
+            try:
+                saved = os.sched_getaffinity(0)
+                cpu = _current_cpu()
+                cpu = cpu if cpu in saved else min(saved)
+                os.sched_setaffinity(0, {cpu})
+            except (AttributeError, OSError, ValueError):
+                return None
+            pin = _pins[tid] = _Pin(tid, saved, cpu)
+        pin.users += 1
+        return pin
+
+
+def _unpin(pin: _Pin | None, thread: int | None):
+    """One user less (its hand-off thread ``thread`` has ended); the last one gives the driver its CPUs back."""
+    if pin is None:
+        return
+    with _pins_lock:
+        pin.threads.discard(thread)
+        pin.users -= 1
+        if pin.users == 0:
+            _pins.pop(pin.driver, None)
+            try:
+                os.sched_setaffinity(pin.driver, pin.saved)
+            except OSError:              # the driving thread has ended
+                pass
+
+
 
 # Solves under way in this process (started and not yet released), for callers that must know, e.g. before
 # forking: a child would inherit them suspended.
@@ -154,7 +192,8 @@ class CoroutineSolver:
         self.result = None
         self.error = None
         self._backend = None
-        self._pinned = None
+        self._pinned = None              # the _Pin of a hand-off thread and its driver
+        self._native = None              # the hand-off thread's native id
         mbs.SetPreStepUserFunction(self._pre_step)
 
     # ---- the solver side ---------------------------------------------------------------------------------
@@ -172,10 +211,8 @@ class CoroutineSolver:
     def _solve(self):
         try:
             if self._backend == "thread" and self._pinned is not None:
-                try:
-                    os.sched_setaffinity(0, {self._pinned[1]})     # this hand-off thread beside its driver
-                except OSError:
-                    pass
+                self._native = threading.get_native_id()
+                self._pinned.join()                      # this hand-off thread beside its driver
             self.result = exu.SolveDynamic(self.mbs, self.settings, updateInitialValues=False)
         except BaseException as exc:      # a user function raised: report it to the caller
             self.error = exc
@@ -197,6 +234,8 @@ class CoroutineSolver:
             self._caller = greenlet.getcurrent()
             self._g.switch()
         else:
+            if self._pinned is not None:
+                self._pinned.tick()
             self._to_solver.release()
             self._to_caller.acquire()
 
@@ -219,7 +258,7 @@ class CoroutineSolver:
             self._g.switch()
         else:
             self._backend = "thread"
-            self._pinned = _cpu_pin.acquire()
+            self._pinned, self._native = _pin_driver(), None
             self._to_solver, self._to_caller = threading.Lock(), threading.Lock()
             self._to_solver.acquire()
             self._to_caller.acquire()
@@ -251,7 +290,7 @@ class CoroutineSolver:
         if self._backend == "greenlet":
             with _greenlet_lock:
                 _greenlet_threads.discard(self._thread_id)
-        _cpu_pin.release(self._pinned)
+        _unpin(self._pinned, self._native)
         self._pinned = None
         self._backend = None
         _live.discard(id(self))

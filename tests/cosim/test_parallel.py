@@ -43,3 +43,30 @@ def test_fork_only_where_it_is_safe():
     finally:
         u.close()
     assert start_method() == plain
+
+
+def test_process_unit_motion_outputs_and_state_agree_with_the_unit():
+    """Per step only the motion crosses the pipe; outputs are fetched when asked; a restored state is read
+    again. All as the same unit in this process gives them."""
+    sc = load_scenario("benchmark-curved")
+    local = WAGON_MODELS["standin"](3, sc)
+    remote = ProcessUnit(WAGON_MODELS["standin"], 3, sc)
+    try:
+        for u in (local, remote):
+            u.initialize(0.0, 3000.0, 2.0)
+        loads = (((1e5, 0.0), (2e4, 0.0), (0.0, 0.0)), ((-5e4, 0.0), (0.0, 0.0), (0.0, 0.0)))
+        saved = []
+        for k in range(6):
+            for u in (local, remote):
+                if k == 3:
+                    saved.append(u.get_state())
+                u.set_coupler_loads(*loads)
+                u.do_step(2e-3)
+            assert remote.motion() == local.motion()
+        assert remote.outputs() == local.outputs()
+        for u, st in zip((local, remote), saved):
+            u.set_state(st)
+        assert remote.motion() == local.motion() and remote.motion().time == pytest.approx(6e-3)
+    finally:
+        local.close()
+        remote.close()

@@ -60,3 +60,28 @@ def test_advance_before_start_is_refused():
     _, mbs = _oscillator()
     with pytest.raises(Exception, match="not running"):
         CoroutineSolver(mbs, quiet_settings(H), H).advance_to(H)
+
+
+def test_pinned_hand_off_moves_with_its_driver(monkeypatch):
+    """With a tiny re-pin interval the driver is let free and pinned again over and over: the hand-off
+    thread always ends up on the driver's CPU, and the results stay those of the greenlet solver."""
+    import wagon_exudyn.stepping as stepping
+    monkeypatch.setattr(stepping, "REPIN_INTERVAL", 0.0)
+    systems = [_oscillator() for _ in range(2)]
+    solvers = [CoroutineSolver(mbs, quiet_settings(H), H) for _, mbs in systems]
+    for s in solvers:
+        s.start(0.0)
+    try:
+        pin = solvers[1]._pinned
+        if pin is None:
+            pytest.skip("CPU sets cannot be set here")
+        for k in range(1, 41):
+            for s in solvers:
+                s.advance_to(k * H)
+            if not pin.free:
+                assert os.sched_getaffinity(solvers[1]._native) == {pin.cpu} == os.sched_getaffinity(0)
+        a, b = (_position(mbs) for _, mbs in systems)
+        assert np.array_equal(a, b)
+    finally:
+        for s in reversed(solvers):
+            s.stop()
