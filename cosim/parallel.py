@@ -19,14 +19,41 @@ same time; a reply is awaited only when its result is needed.
 from __future__ import annotations
 
 import multiprocessing as mp
+import os
 import sys
 import threading
+import time
 import traceback
 
 import numpy as np
 
 from cosim.errors import CosimError
 from wagon_exudyn.unit import CarbodyMotion
+
+
+#: How long [s] a wagon process polls for the next call before it blocks (see :func:`_await`).
+POLL_TIME = 2e-3
+
+
+def _await(conn, poll_time: float | None = None):
+    """Wait for the next call: poll, yielding the CPU to any other runnable task, for up to ``poll_time``
+    (default :data:`POLL_TIME`), then block.
+
+    A process blocked in a read on another CPU is woken through that (virtual) CPU's idle state: on the
+    2-core virtual machine of reference/FACTS.md a pipe round trip between CPUs took 145 us (16 us on one
+    CPU), as long as a wagon's macro-step of 1 ms (about 120 us). Polling keeps the wagon's CPU awake for the
+    gap until the main process's next step (tens of us): two wagons in parallel went from about 540 to 300 us
+    a macro-step. Yielding in the loop lets any other process that wants this CPU run first, so the poll
+    takes only time nobody else uses. The main process does not poll: it computes (the LTD core, its own
+    wagon) while the wagon processes step.
+    """
+    if conn.poll():
+        return
+    deadline = time.perf_counter() + (POLL_TIME if poll_time is None else poll_time)
+    while time.perf_counter() < deadline:
+        os.sched_yield()
+        if conn.poll():
+            return
 
 
 def _serve(conn, factory, index, scenario_data, parent_end=None):
@@ -41,6 +68,7 @@ def _serve(conn, factory, index, scenario_data, parent_end=None):
         conn.send(("error", exc, traceback.format_exc()))
         return
     while True:
+        _await(conn)
         method, args = conn.recv()
         try:
             if method == "do_step":               # loads and step in one message: one round trip a step

@@ -39,7 +39,7 @@ _greenlet_threads: set = set()
 _greenlet_lock = threading.Lock()
 
 
-def _current_cpu() -> int | None:
+def current_cpu() -> int | None:
     """The CPU the calling thread runs on now (Linux), or None."""
     try:
         with open("/proc/thread-self/stat") as f:
@@ -75,7 +75,7 @@ class _Pin:
     def tick(self):
         """Called by the driver at every hand-off."""
         if self.free:
-            cpu = _current_cpu()
+            cpu = current_cpu()
             self.cpu = cpu if cpu in self.saved else self.cpu
             self.free = False
             self.next = time.monotonic() + REPIN_INTERVAL
@@ -106,7 +106,7 @@ def _pin_driver() -> _Pin | None:
         if pin is None:
             try:
                 saved = os.sched_getaffinity(0)
-                cpu = _current_cpu()
+                cpu = current_cpu()
                 cpu = cpu if cpu in saved else min(saved)
                 os.sched_setaffinity(0, {cpu})
             except (AttributeError, OSError, ValueError):
