@@ -1,22 +1,66 @@
 """Wagon units in their own processes, so that several detailed wagons (and the LTD core) step in parallel.
 
+:class:`cosim.simulation.Simulation` with ``parallel=True`` keeps the first detailed wagon in its own process
+(stepped there while the others step in theirs) and gives every other wagon a :class:`ProcessUnit`: N wagons
+run in N processes, one per core of an N-core machine, and the main process computes instead of waiting.
+
 Exudyn holds the GIL while it solves, so threads cannot run two wagons at once; processes can. A
 :class:`ProcessUnit` has the interface of a :class:`wagon_exudyn.unit.WagonUnit` and forwards every call over a
-pipe to the real unit in a child process; :meth:`ProcessUnit.start_step` sends the step and returns at once,
+pipe to the real unit in a child process. :meth:`ProcessUnit.start_step` sends the step and returns at once,
 :meth:`ProcessUnit.finish_step` waits for it, which lets the master overlap the units (a pipe round trip costs
-about 0.1 ms, see reference/FACTS.md).
+about 0.1 ms, see reference/FACTS.md). Per macro-step only small messages cross the pipe: the load
+polynomials as floats one way, the carbody's motion (:meth:`~wagon_exudyn.unit.WagonUnit.motion`) the other;
+the full outputs are fetched when asked for (at output instants).
+
+Start-up overlaps too: the constructor starts the child and returns, :meth:`ProcessUnit.initialize` sends its
+call without waiting, so the processes of several wagons import, build their models and initialise at the
+same time; a reply is awaited only when its result is needed.
 """
 from __future__ import annotations
 
 import multiprocessing as mp
+import os
+import sys
+import threading
+import time
 import traceback
 
+import numpy as np
+
 from cosim.errors import CosimError
+from wagon_exudyn.unit import CarbodyMotion
 
 
-def _serve(conn, factory, index, scenario_data):
-    """Child process: build the unit and answer calls until told to close."""
+#: How long [s] a wagon process polls for the next call before it blocks (see :func:`_await`).
+POLL_TIME = 2e-3
+
+
+def _await(conn, poll_time: float | None = None):
+    """Wait for the next call: poll, yielding the CPU to any other runnable task, for up to ``poll_time``
+    (default :data:`POLL_TIME`), then block.
+
+    A process blocked in a read on another CPU is woken through that (virtual) CPU's idle state: on the
+    2-core virtual machine of reference/FACTS.md a pipe round trip between CPUs took 145 us (16 us on one
+    CPU), as long as a wagon's macro-step of 1 ms (about 120 us). Polling keeps the wagon's CPU awake for the
+    gap until the main process's next step (tens of us): two wagons in parallel went from about 540 to 300 us
+    a macro-step. Yielding in the loop lets any other process that wants this CPU run first, so the poll
+    takes only time nobody else uses. The main process does not poll: it computes (the LTD core, its own
+    wagon) while the wagon processes step.
+    """
+    if conn.poll():
+        return
+    deadline = time.perf_counter() + (POLL_TIME if poll_time is None else poll_time)
+    while time.perf_counter() < deadline:
+        os.sched_yield()
+        if conn.poll():
+            return
+
+
+def _serve(conn, factory, index, scenario_data, parent_end=None):
+    """Child process: build the unit and answer calls, in order, until told to close."""
     from scenarios.loader import scenario_from_dict
+    if parent_end is not None:        # a forked child inherits the parent's end too: close it, it is not ours
+        parent_end.close()
     try:
         unit = factory(index, scenario_from_dict(scenario_data))
         conn.send(("ok", unit.step_size))
@@ -24,6 +68,7 @@ def _serve(conn, factory, index, scenario_data):
         conn.send(("error", exc, traceback.format_exc()))
         return
     while True:
+        _await(conn)
         method, args = conn.recv()
         try:
             if method == "do_step":               # loads and step in one message: one round trip a step
@@ -31,7 +76,7 @@ def _serve(conn, factory, index, scenario_data):
                 if front is not None:
                     unit.set_coupler_loads(front, rear)
                 unit.do_step(h)
-                conn.send(("ok", unit.outputs()))
+                conn.send(("ok", tuple(unit.motion())))
             else:
                 result = getattr(unit, method)(*args)
                 conn.send(("ok", None if result is unit else result))   # initialize returns the unit itself
@@ -44,13 +89,32 @@ def _serve(conn, factory, index, scenario_data):
                 conn.send(("error", RuntimeError(repr(exc)), traceback.format_exc()))
 
 
+def _plain(c):
+    """Load coefficients as (nested) sequences of floats: a small pickle of exactly the same float64 values."""
+    return c if type(c) is tuple else np.asarray(c, float).tolist()     # the master's: tuples of floats
+
+
+def start_method() -> str:
+    """``"fork"`` where it is safe, else ``"spawn"``.
+
+    A forked child starts in milliseconds with the parent's modules, compiled kernels and contact table
+    loaded (a spawned one imports and loads them again: about a second). It is safe on Linux when this
+    process runs one thread and no Exudyn solve (the child would inherit held locks or a suspended solve).
+    """
+    from wagon_exudyn.stepping import live_solvers
+    if sys.platform.startswith("linux") and threading.active_count() == 1 and live_solvers() == 0:
+        return "fork"
+    return "spawn"
+
+
 class ProcessUnit:
-    """A wagon unit running in a child process (``spawn``: no state inherited from the parent).
+    """A wagon unit running in a child process (forked where that is safe, else spawned: see
+    :func:`start_method`).
 
     Parameters
     ----------
     factory : callable(index, scenario) -> WagonUnit
-        A module-level function (it is pickled to the child).
+        A module-level function (it is pickled to a spawned child).
     index : int
         Vehicle index of the wagon.
     scenario : scenarios.loader.Scenario
@@ -58,56 +122,104 @@ class ProcessUnit:
     """
 
     def __init__(self, factory, index, scenario):
-        ctx = mp.get_context("spawn")
+        method = start_method()
+        ctx = mp.get_context(method)
         self._conn, child = ctx.Pipe()
-        self._proc = ctx.Process(target=_serve, args=(child, factory, index, scenario.data), daemon=True,
-                                 name=f"wagon-{index}")
+        args = (child, factory, index, scenario.data) + ((self._conn,) if method == "fork" else ())
+        self._proc = ctx.Process(target=_serve, args=args, daemon=True, name=f"wagon-{index}")
         self._proc.start()
+        child.close()           # only the child holds its end: a child that dies shows as EOF, not a hang
         self.index = index
-        self.step_size = self._reply("starting")
+        self._pending = ["starting"]      # calls sent whose replies have not been read, oldest first
+        self._step_size = None
+        self._motion = None
         self._outputs = None
-        self._pending = False
+        self._loads = (None, None)
+        self._stepping = False
 
-    def _reply(self, what):
-        msg = self._conn.recv()
+    # ---- the pipe ----------------------------------------------------------------------------------------
+    def _died(self, what):
+        self._proc.join(1.0)
+        self._pending.clear()
+        return CosimError(f"the process of the wagon at vehicle {self.index} ended unexpectedly during {what} "
+                          f"(exit code {self._proc.exitcode})")
+
+    def _reply(self):
+        what = self._pending.pop(0)
+        try:
+            msg = self._conn.recv()
+        except (EOFError, OSError):
+            raise self._died(what) from None
         if msg[0] == "error":
             raise type(msg[1])(f"{msg[1]} (in the process of the wagon at vehicle {self.index}, during {what})") \
                 if isinstance(msg[1], ValueError) else msg[1]
+        if what == "starting":
+            self._step_size = msg[1]
         return msg[1]
 
-    def _call(self, method, *args):
-        if self._pending:
+    def _drain(self):
+        """Read every outstanding reply; return the last one."""
+        result = None
+        while self._pending:
+            result = self._reply()
+        return result
+
+    def _post(self, method, *args):
+        if self._stepping:
             raise CosimError(f"wagon process {self.index}: {method} called while a step is under way")
-        self._conn.send((method, args))
-        return self._reply(method)
+        try:
+            self._conn.send((method, args))
+        except OSError:                       # the child is gone (broken pipe)
+            raise self._died(method) from None
+        self._pending.append(method)
+
+    def _call(self, method, *args):
+        self._post(method, *args)
+        return self._drain()
+
+    # ---- WagonUnit ---------------------------------------------------------------------------------------
+    @property
+    def step_size(self) -> float:
+        if self._step_size is None:
+            self._drain()
+        return self._step_size
 
     def check_steps(self, h):
         return self._call("check_steps", h)
 
     def initialize(self, t0, s0, v0):
-        self._call("initialize", t0, s0, v0)
-        self._outputs = self._call("outputs")
+        """Sent without waiting: the child builds and initialises while the caller goes on."""
+        self._post("initialize", t0, s0, v0)
+        self._motion = self._outputs = None
         return self
 
     def set_coupler_loads(self, front, rear):
         """Kept here and sent with the next step."""
-        self._loads = (front, rear)
+        self._loads = (_plain(front), _plain(rear))
 
     def start_step(self, h):
-        front, rear = getattr(self, "_loads", (None, None))
+        front, rear = self._loads
         self._loads = (None, None)
-        self._conn.send(("do_step", (h, front, rear)))
-        self._pending = True
+        self._post("do_step", h, front, rear)
+        self._stepping = True
 
     def finish_step(self):
-        self._pending = False
-        self._outputs = self._reply("do_step")
+        self._stepping = False
+        self._motion = CarbodyMotion(*self._drain())
+        self._outputs = None
 
     def do_step(self, h):
         self.start_step(h)
         self.finish_step()
 
+    def motion(self):
+        if self._motion is None:
+            self._motion = CarbodyMotion(*self._call("motion"))
+        return self._motion
+
     def outputs(self):
+        if self._outputs is None:
+            self._outputs = self._call("outputs")
         return dict(self._outputs)
 
     def take_y_q_2m_peak(self):
@@ -118,11 +230,12 @@ class ProcessUnit:
 
     def set_state(self, saved):
         self._call("set_state", saved)
-        self._outputs = self._call("outputs")
+        self._motion = self._outputs = None
 
     def close(self):
         if self._proc.is_alive():
             try:
+                self._stepping = False
                 self._call("close")
             except Exception:
                 pass

@@ -11,13 +11,19 @@ Two ways of handing control back:
 
 * a greenlet (about 1 us a switch). pybind11 keeps a per-thread stack of call frames that must unwind in
   order, so a thread can host only one suspended solve: the first live solver of a thread uses it;
-* an OS thread per solver, handing a lock back and forth (about 40 us a macro-step), for every further solver
-  of the same thread.
+* an OS thread per solver, handing a lock back and forth, for every further solver of the same thread.
+  While such threads exist, they and the thread that drives them are kept on one CPU: a hand-off then is a
+  switch on that CPU (about 8 us here) instead of waking a thread on the other CPU, which on a loaded
+  (virtual) machine took 150 us and more per macro-step. The threads run one at a time anyway (the lock
+  hands control back and forth), so nothing runs in parallel that could use the other CPU; the driving
+  thread's CPU set is restored when its last hand-off thread ends.
 """
 from __future__ import annotations
 
 import math
+import os
 import threading
+import time
 
 import exudyn as exu
 import greenlet
@@ -31,6 +37,109 @@ _MAX_STEPS = 1_000_000_000
 # Threads that host a suspended greenlet solve (see the module docstring).
 _greenlet_threads: set = set()
 _greenlet_lock = threading.Lock()
+
+
+def current_cpu() -> int | None:
+    """The CPU the calling thread runs on now (Linux), or None."""
+    try:
+        with open("/proc/thread-self/stat") as f:
+            return int(f.read().rsplit(")", 1)[1].split()[36])     # field 39, 'processor'
+    except (OSError, ValueError, IndexError):
+        return None
+
+
+class _Pin:
+    """The CPU shared by a driving thread and its hand-off threads (see the module docstring).
+
+    Every :data:`REPIN_INTERVAL` the driver is let free for one hand-off, so that the kernel may wake it on
+    another CPU (two processes pinned to one CPU, say two sweep workers, would otherwise share it for good);
+    at the next hand-off all are pinned to the CPU the driver then runs on. Where CPU sets cannot be read or
+    set, nothing is pinned.
+    """
+
+    def __init__(self, driver: int, saved: set, cpu: int):
+        self.driver, self.saved, self.cpu = driver, saved, cpu
+        self.threads = set()             # native ids of the hand-off threads
+        self.users = 0
+        self.free = False
+        self.next = time.monotonic() + REPIN_INTERVAL
+
+    def join(self):
+        """Called by a hand-off thread itself: run beside the driver."""
+        self.threads.add(threading.get_native_id())
+        try:
+            os.sched_setaffinity(0, {self.cpu})
+        except OSError:
+            pass
+
+    def tick(self):
+        """Called by the driver at every hand-off."""
+        if self.free:
+            cpu = current_cpu()
+            self.cpu = cpu if cpu in self.saved else self.cpu
+            self.free = False
+            self.next = time.monotonic() + REPIN_INTERVAL
+            for tid in (self.driver, *self.threads):
+                try:
+                    os.sched_setaffinity(tid, {self.cpu})
+                except OSError:
+                    pass
+        elif time.monotonic() >= self.next:
+            try:
+                os.sched_setaffinity(self.driver, self.saved)
+                self.free = True
+            except OSError:
+                pass
+
+
+#: Time [s] between chances for a pinned driver to move to another CPU.
+REPIN_INTERVAL = 0.5
+_pins: dict = {}                 # driving thread's native id -> _Pin
+_pins_lock = threading.Lock()
+
+
+def _pin_driver() -> _Pin | None:
+    """Pin the calling (driving) thread to its CPU, or count one more user of its pin."""
+    tid = threading.get_native_id()
+    with _pins_lock:
+        pin = _pins.get(tid)
+        if pin is None:
+            try:
+                saved = os.sched_getaffinity(0)
+                cpu = current_cpu()
+                cpu = cpu if cpu in saved else min(saved)
+                os.sched_setaffinity(0, {cpu})
+            except (AttributeError, OSError, ValueError):
+                return None
+            pin = _pins[tid] = _Pin(tid, saved, cpu)
+        pin.users += 1
+        return pin
+
+
+def _unpin(pin: _Pin | None, thread: int | None):
+    """One user less (its hand-off thread ``thread`` has ended); the last one gives the driver its CPUs back."""
+    if pin is None:
+        return
+    with _pins_lock:
+        pin.threads.discard(thread)
+        pin.users -= 1
+        if pin.users == 0:
+            _pins.pop(pin.driver, None)
+            try:
+                os.sched_setaffinity(pin.driver, pin.saved)
+            except OSError:              # the driving thread has ended
+                pass
+
+
+
+# Solves under way in this process (started and not yet released), for callers that must know, e.g. before
+# forking: a child would inherit them suspended.
+_live: set = set()
+
+
+def live_solvers() -> int:
+    """How many continuous solves of this process are under way (suspended or running)."""
+    return len(_live)
 
 
 def _horizon(step_size: float) -> float:
@@ -97,6 +206,8 @@ class CoroutineSolver:
         self.result = None
         self.error = None
         self._backend = None
+        self._pinned = None              # the _Pin of a hand-off thread and its driver
+        self._native = None              # the hand-off thread's native id
         mbs.SetPreStepUserFunction(self._pre_step)
 
     # ---- the solver side ---------------------------------------------------------------------------------
@@ -117,6 +228,9 @@ class CoroutineSolver:
 
     def _solve(self):
         try:
+            if self._backend == "thread" and self._pinned is not None:
+                self._native = threading.get_native_id()
+                self._pinned.join()                      # this hand-off thread beside its driver
             self.result = exu.SolveDynamic(self.mbs, self.settings, updateInitialValues=False)
         except BaseException as exc:      # a user function raised: report it to the caller
             self.error = exc
@@ -138,6 +252,8 @@ class CoroutineSolver:
             self._caller = greenlet.getcurrent()
             self._g.switch()
         else:
+            if self._pinned is not None:
+                self._pinned.tick()
             self._to_solver.release()
             self._to_caller.acquire()
 
@@ -147,6 +263,7 @@ class CoroutineSolver:
         self.settings.timeIntegration.endTime = t0 + _horizon(self.h)
         self._boundary = t0
         self._running = True
+        _live.add(id(self))
         me = threading.get_ident()
         with _greenlet_lock:
             use_greenlet = me not in _greenlet_threads
@@ -159,6 +276,7 @@ class CoroutineSolver:
             self._g.switch()
         else:
             self._backend = "thread"
+            self._pinned, self._native = _pin_driver(), None
             self._to_solver, self._to_caller = threading.Lock(), threading.Lock()
             self._to_solver.acquire()
             self._to_caller.acquire()
@@ -190,7 +308,10 @@ class CoroutineSolver:
         if self._backend == "greenlet":
             with _greenlet_lock:
                 _greenlet_threads.discard(self._thread_id)
+        _unpin(self._pinned, self._native)
+        self._pinned = None
         self._backend = None
+        _live.discard(id(self))
 
     def stop(self):
         """End the solve (the solver returns from its pre-step function with False)."""

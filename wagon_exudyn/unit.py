@@ -1,7 +1,8 @@
 """The co-simulation interface of a wagon modelled in Exudyn (the detailed wagon and its rigid stand-in).
 
 Lifecycle (as an FMI co-simulation unit): construct (set up), :meth:`WagonUnit.initialize`, then per
-macro-step :meth:`set_coupler_loads` and :meth:`do_step`; :meth:`outputs` reads the results and
+macro-step :meth:`set_coupler_loads`, :meth:`do_step` and :meth:`motion` (the carbody's motion, all the master
+needs per macro-step, cheap); :meth:`outputs` reads all results (wheel forces, energies: at output instants) and
 :meth:`get_state`/:meth:`set_state` save and restore; :meth:`close` ends the solve.
 
 Inputs are either forces or kinematics. Force input: the coupler forces at the front and rear coupling
@@ -23,6 +24,9 @@ from the coupler angle: a master that knows both vehicles' chords gives that thr
 """
 from __future__ import annotations
 
+import math
+from typing import NamedTuple
+
 import numpy as np
 
 from ltd_core.connection_laws import ConnectionLaw, ConnectionType
@@ -30,6 +34,15 @@ from ltd_core.errors import ModelError
 from wagon_exudyn.stepping import CoroutineSolver
 
 FRONT, REAR = 0, 1
+
+
+class CarbodyMotion(NamedTuple):
+    """The carbody's motion along the track now, as :meth:`WagonUnit.motion` returns it."""
+
+    time: float     #: [s]
+    s: float        #: arc position of the carbody centre [m]
+    v: float        #: speed along the track [m/s]
+    a: float        #: acceleration along the track [m/s^2]
 
 
 class CouplerLoads:
@@ -41,17 +54,35 @@ class CouplerLoads:
         self._sums = (0.0, 0.0, 0.0)
 
     def set(self, t0: float, front, rear):
+        if (type(front) is tuple and type(rear) is tuple and len(front) == 3 == len(rear)
+                and all(type(r) is tuple and len(r) == 2 for r in front + rear)):
+            # the master's form, every macro-step: three (longitudinal, lateral) rows of floats for each end
+            flat = front[0] + front[1] + front[2] + rear[0] + rear[1] + rear[2]
+            coef = np.array(flat, float).reshape(2, 3, 2)
+            if math.isfinite(sum(flat)) or np.all(np.isfinite(coef)):
+                self.t0, self.coef = float(t0), coef
+                self._sums = (flat[0] + flat[6], flat[2] + flat[8], flat[4] + flat[10])
+                return
         coef = np.zeros((2, 3, 2))
+        given = []
         for end, c in ((FRONT, front), (REAR, rear)):
-            c = np.atleast_2d(np.asarray(c, float))
-            if c.shape[1] != 2 or c.shape[0] > 3:
+            c = np.asarray(c, float)
+            if c.ndim < 2:
+                c = c.reshape(1, -1)
+            if c.ndim != 2 or c.shape[1] != 2 or c.shape[0] > 3:
                 raise ModelError(f"coupler loads: coefficients of shape {c.shape} are not allowed; give up to 3 "
                                  "rows (c0, c1, c2) of (longitudinal, lateral) [N, N/s, N/s^2]")
-            if not np.all(np.isfinite(c)):
-                raise ModelError(f"coupler loads: non-finite force coefficients {c.tolist()}")
             coef[end, :c.shape[0]] = c
+            given.append(c)
+        # Set every macro-step (a hot path): one test of the sum, the test of each element only when it fails.
+        flat = coef.ravel().tolist()
+        if not math.isfinite(sum(flat)):
+            for c in given:
+                if not np.all(np.isfinite(c)):
+                    raise ModelError(f"coupler loads: non-finite force coefficients {c.tolist()}")
         self.t0, self.coef = float(t0), coef
-        self._sums = tuple(float(x) for x in coef[:, :, 0].sum(axis=0))
+        # longitudinal sums of both ends per coefficient; flat index = 6 end + 2 coefficient + component
+        self._sums = (flat[0] + flat[6], flat[2] + flat[8], flat[4] + flat[10])
 
     def at(self, t: float) -> np.ndarray:
         """Forces (2 ends, 2 components) [N] at time t [s]."""
@@ -83,6 +114,11 @@ class WagonUnit:
 
     def outputs(self) -> dict:
         raise NotImplementedError
+
+    def motion(self) -> CarbodyMotion:
+        """The carbody's time, s, v, a now; subclasses read them without evaluating the full outputs."""
+        o = self.outputs()
+        return CarbodyMotion(o["time"], o["s"], o["v"], o["a"])
 
     def _on_step(self, t_solver: float):
         """Per solver step, at its start (solver time; the model time is ``t_solver - self._shift``)."""
