@@ -17,6 +17,8 @@ from dataclasses import dataclass, fields
 from ltd_core.errors import ModelError
 
 G = 9.81  # m/s^2, as in ltd_core.resistance
+#: Laws of the wedges' equivalent element (``WagonParameters.wedge_law``), by their code in the force element.
+WEDGE_LAWS = {"elastoplastic": 0, "regularised": 1}
 
 
 @dataclass(frozen=True)
@@ -52,9 +54,9 @@ class WagonParameters:
     bolster_height: float = 0.65                         # m, CoM, from typical bolster drawings
     side_frame_height: float = 0.50                      # m, CoM, between journal (0.46) and spring seat
     centre_plate_height: float = 0.85                    # m, top of the bolster (centre bowl)
-    spring_seat_height: float = 0.45                     # m, secondary spring nest mid-height
+    spring_seat_height: float = 0.45                     # m, secondary spring nest mid-height (and wedges)
+    # the side frames, their spring nests and wedges sit above the journals, under the bolster ends
     journal_half_spacing: float = 1.0                    # m, half distance of the journal centres (2.0 m)
-    spring_nest_half_spacing: float = 1.0                # m, nests sit under the bolster ends, above journals
     side_bearer_half_spacing: float = 0.635              # m, AAR side bearer spacing 50 in
 
     # --- primary suspension: adapters between axle box and side frame ------------------------------------
@@ -74,16 +76,19 @@ class WagonParameters:
     secondary_rot_stiffness: tuple = (2.0e6, 2.0e6, 2.0e6)   # N m/rad per side (roll, pitch, yaw)
     secondary_damping_ratio: float = 0.001               # s, beta of the springs themselves (small)
 
-    # --- friction wedges (equivalent element; see wagon_exudyn.wedge_element) -----------------------------
-    # Control springs 0.4 MN/m per wedge pair side (FACTS: 393 kN/m in an open Barber model); preload from
-    # spring nest geometry about 15 kN per side; effective friction on the column 0.35 in loading (bolster
-    # down) and 0.25 in unloading: the direction asymmetry of a variable-damping wedge with 36-40 deg angle
-    # and friction 0.3-0.4 on both faces.
-    wedge_spring_stiffness: float = 4.0e5                # N/m per side
-    wedge_spring_preload: float = 1.5e4                  # N per side at the static position
-    wedge_friction_loading: float = 0.35                 # 1, effective, bolster moving down
-    wedge_friction_unloading: float = 0.25               # 1, effective, bolster moving up
-    wedge_slip_velocity: float = 0.01                    # m/s, regularisation of Coulomb's law (tanh)
+    # --- friction wedges (equivalent element of wagon_exudyn.wedge_equivalent, see wedge_parameters()) ------
+    # The named wedge set (wagon_exudyn.wedge_parameters.WEDGE_SETS) gives angle, friction, control springs and
+    # face stiffness: barber_32_5t, a Barber/ASF ride-control bogie of 32.5 t axle load (this wagon: 32.8 t).
+    wedge_set: str = "barber_32_5t"
+    # "elastoplastic": stick-slip with sticking stiffness from the detailed model (holds the wagon at rest);
+    # "regularised": tanh(v / v_eps) Coulomb law without state (a viscous damper below v_eps, see
+    # wagon_exudyn.wedge_equivalent).
+    wedge_law: str = "elastoplastic"
+    # Rounding of the stick-slip law's friction limits, as a fraction of the friction band at the preload (C1
+    # for Newton): 0.005 rounds over 230 N of barber_32_5t's 46 kN band, the force differing from the sharp
+    # clip by at most a quarter of that.
+    wedge_smoothing: float = 0.005                       # 1
+    wedge_slip_velocity: float = 0.01                    # m/s, v_eps of the regularised law
 
     # --- centre pin/plate and side bearers ------------------------------------------------------------------
     # Centre plate: a stiff joint (rubber-free cast bowl): 1e8 N/m translational. Roll: the bowl rocks freely
@@ -120,7 +125,14 @@ class WagonParameters:
     creep_v_min: float = 0.1                             # m/s, creepage reference speed floor
 
     def __post_init__(self):
+        from wagon_exudyn.wedge_parameters import WEDGE_SETS
+        for name, allowed in (("wedge_set", sorted(WEDGE_SETS)), ("wedge_law", list(WEDGE_LAWS))):
+            if getattr(self, name) not in allowed:
+                raise ModelError(f"WagonParameters.{name}: {getattr(self, name)!r} is not allowed; it must be one "
+                                 f"of {allowed}")
         for f in fields(self):
+            if f.name in ("wedge_set", "wedge_law"):
+                continue
             v = getattr(self, f.name)
             vals = v if isinstance(v, tuple) else (v,)
             for x in vals:
@@ -163,6 +175,32 @@ class WagonParameters:
         """kg: carbody, 2 bolsters, 4 side frames, 4 wheelsets, 8 axle boxes."""
         return (self.carbody_mass + 2 * self.bolster_mass + 4 * self.side_frame_mass + 4 * self.wheelset_mass
                 + 8 * self.axle_box_mass)
+
+    @property
+    def secondary_static_load(self) -> float:
+        """N: static force of one side's secondary spring nest (carbody and bolsters on 4 nests)."""
+        return (self.carbody_mass + 2 * self.bolster_mass) * G / 4.0
+
+    def wedge_parameters(self) -> "WedgeParameters":
+        """The wedges of one side frame: the named set :attr:`wedge_set`, its control springs preloaded to this
+        wagon's static position.
+
+        The control springs stand in the secondary nest beside the load springs and compress with the bolster
+        (constant-damping wedges), so at the static position (``z = 0`` of the element) they carry their
+        stiffness times the nest's static deflection, ``k_s F_nest / k_nest``; the set's own preload is the same
+        rule at its own nest (60 mm). The nest's vertical stiffness holds the control springs, so it must exceed
+        their ``n k_s``.
+        """
+        import dataclasses as dc
+
+        from wagon_exudyn.wedge_parameters import wedge_set
+        w = wedge_set(self.wedge_set)
+        k_nest = self.secondary_stiffness[2]
+        if not k_nest > w.n_wedges * w.spring_stiffness:
+            raise ModelError(f"WagonParameters.secondary_stiffness: {k_nest} N/m vertical is not allowed with wedge "
+                             f"set {self.wedge_set!r}; the nest holds its control springs, it must be > "
+                             f"{w.n_wedges * w.spring_stiffness} N/m")
+        return dc.replace(w, spring_preload=w.spring_stiffness * self.secondary_static_load / k_nest)
 
     @property
     def static_wheel_load(self) -> float:

@@ -14,6 +14,16 @@ of the 8 wheels (one compiled call), friction wedges, yaw friction, the d'Alembe
 track-following frame, couplers and the optional speed drive. Static spring preloads are offsets of the
 springs (in their own frames, so they turn with the bodies on cant), so the reference configuration is the
 static equilibrium on straight level track.
+
+Friction wedges: the stick-slip equivalent element of :mod:`wagon_exudyn.wedge_equivalent` for the named wedge
+set of the parameters (:meth:`WagonParameters.wedge_parameters`), one per side frame. The secondary nest
+(``secondary_stiffness``) is the whole nest, load springs and the wedges' control springs together, so the
+element contributes its friction alone: the control springs' force ``n F_s`` stays in the nest's Exudyn
+spring-damper, which turns with the side frame on cant and carries their shear stiffness as well, and the
+friction's limits still follow the control springs' push at the element's own stroke. At the reference
+configuration the wedges are stuck without friction force, so the static equilibrium is the nest's alone. The
+stick-slip state (anchor, slip per side frame) is frozen during a step's Newton iterations and advanced once
+per converged step, at the start of the next one (``_on_step``); ``get_state``/``set_state`` carry it.
 """
 from __future__ import annotations
 
@@ -30,9 +40,10 @@ from ltd_core.resistance import CURVING_N_PER_KG_M, V_REST, davis_coefficients
 from ltd_core.track_interp import interp_linear, point_and_tangent
 from wagon_exudyn import wagon_forces as wf
 from wagon_exudyn.contact_kernel import N_OUT, OUT
-from wagon_exudyn.parameters import G, WagonParameters, freight_wagon
+from wagon_exudyn.parameters import G, WEDGE_LAWS, WagonParameters, freight_wagon
 from wagon_exudyn.stepping import CoroutineSolver, quiet_settings
 from wagon_exudyn.unit import FRONT, REAR, WagonUnit
+from wagon_exudyn.wedge_equivalent import EquivalentWedge
 
 #: Wheel labels in output order: axle 1 right, axle 1 left, ... (DESIGN.md).
 WHEELS = tuple(f"{a}{s}" for a in range(1, 5) for s in "RL")
@@ -143,7 +154,7 @@ class DetailedWagon(WagonUnit):
         """Static forces [N] of each primary adapter, secondary nest and centre plate (straight level track)."""
         p = self.p
         return {"primary": (p.carbody_mass + 2 * p.bolster_mass + 4 * p.side_frame_mass) * G / 8.0,
-                "secondary": (p.carbody_mass + 2 * p.bolster_mass) * G / 4.0,
+                "secondary": p.secondary_static_load,
                 # the side bearers (in the generic element) carry their preloads, the centre plate the rest
                 "centre": p.carbody_mass * G / 2.0 - 2.0 * p.side_bearer_preload}
 
@@ -201,9 +212,13 @@ class DetailedWagon(WagonUnit):
         n_cp = p.carbody_mass * G / 2.0 - 2.0 * p.side_bearer_preload
         tmax = (p.side_bearer_friction * 2.0 * p.side_bearer_preload * p.side_bearer_half_spacing
                 + 2.0 / 3.0 * p.centre_bowl_friction * n_cp * p.centre_bowl_radius)
-        self._fric = np.array([p.wedge_spring_stiffness, p.wedge_spring_preload, p.wedge_friction_loading,
-                               p.wedge_friction_unloading, p.wedge_slip_velocity, p.spring_nest_half_spacing,
-                               tmax, p.yaw_slip_rate])
+        self._fric = np.array([WEDGE_LAWS[p.wedge_law], p.spring_seat_height, tmax, p.yaw_slip_rate])
+        #: The equivalent element of one side frame's wedges (its friction part acts; see the module doc)
+        self.wedge = EquivalentWedge.from_parameters(p.wedge_parameters(), smoothing=p.wedge_smoothing,
+                                                     velocity_scale=p.wedge_slip_velocity)
+        self._wedge_p = self.wedge.packed
+        self._wedge_state = np.zeros((4, 2))
+        self._wedge_out = np.zeros((4, 3))
         self._bearers = np.array([p.side_bearer_stiffness, p.side_bearer_preload, p.side_bearer_travel,
                                   p.side_bearer_stop_stiffness, p.side_bearer_half_spacing, p.centre_plate_height])
         self._misc = np.zeros(len(wf.MISC))
@@ -243,10 +258,15 @@ class DetailedWagon(WagonUnit):
         self._ode2_index = np.concatenate([np.arange(mbs.GetNodeODE2Index(n), mbs.GetNodeODE2Index(n) + 6)
                                            for n in nodes])
         self._place(s0, v0)
+        sd = mbs.systemData
+        wf.wedge_rest(np.array(sd.GetODE2Coordinates(exu.ConfigurationType.Initial))[self._ode2_index],
+                      np.array(sd.GetODE2Coordinates_t(exu.ConfigurationType.Initial))[self._ode2_index],
+                      self._ref, self._fric, self._wedge_state)
 
     def _args(self):
         return (self._ref, self._mass, self._inert, self._frame) + self._targs + self._kargs + (
-            self._side, self._cparams, self._fric, self._bearers, self._misc, self.loads.t0, self._loads_arr)
+            self._side, self._cparams, self._fric, self._wedge_p, self._wedge_state, self._wedge_out, self._bearers,
+            self._misc, self.loads.t0, self._loads_arr)
 
     def _force_uf(self, mbs, t, item, q, qt):
         t -= self._shift
@@ -343,6 +363,8 @@ class DetailedWagon(WagonUnit):
     def _on_step(self, t):
         t -= self._shift
         q, qt = self._body_state()
+        # the previous step has converged at q: advance the wedges' stick-slip state once
+        wf.wedge_update(q, qt, self._ref, self._fric, self._wedge_p, self._wedge_state)
         s_f, v_f = self._frame_at(t)
         # The frame follows the carbody as a critically damped second-order filter (1 rad/s): the carbody
         # stays within metres of the origin whatever the train does.
@@ -440,6 +462,16 @@ class DetailedWagon(WagonUnit):
         wf.generalized_forces(q, qt, self.time, *self._args(), self._f1, self._wheels_j, self._work_j)
         return self._wheels_j.copy()
 
+    def wedge_forces(self) -> np.ndarray:
+        """Wedges of the 4 side frames (order :data:`wagon_forces.SIDE_FRAMES`) at the current state, (4, 5):
+        stroke [m] (bolster against side frame along its columns, up positive, 0 at the static position), its
+        rate [m/s], friction force on the bolster [N] (up positive, the force the last step converged with), and
+        the stick-slip state that step ran with: anchor [m] and slip (0 stuck, +1 sliding in compression, -1 in
+        extension). The next step advances the state from it before it runs."""
+        q, qt = self._body_state()
+        wf.generalized_forces(q, qt, self.time, *self._args(), self._f1, self._wheels_j, self._work_j)
+        return np.hstack([self._wedge_out, self._wedge_state])
+
     def outputs(self) -> dict:
         """The wagon now: ``time`` s; carbody ``s`` m (arc position), ``v`` m/s, ``a`` m/s^2 (along the track);
         ``coupler_work`` J; ``kinetic`` J (translation of all bodies and wheelset spin); per wheel (order
@@ -486,15 +518,17 @@ class DetailedWagon(WagonUnit):
         return float(self._frame_at(self.time)[1] + qt[0])
 
     def get_state(self):
-        """Coordinates, velocities, Lagrange multipliers, frame, coupler work and step (generalized-alpha's
-        internal accelerations are not restorable: a restored run continues to about 1e-7, FACTS.md)."""
+        """Coordinates, velocities, Lagrange multipliers, frame, coupler work, step, coupler loads and the wedges'
+        stick-slip state (generalized-alpha's internal accelerations are not restorable: a restored run continues
+        to about 1e-7, FACTS.md)."""
         sd = self._mbs.systemData
         return (np.array(sd.GetODE2Coordinates()), np.array(sd.GetODE2Coordinates_t()),
                 np.array(sd.GetAECoordinates()), self._frame.copy(), self.coupler_work,
-                self._step, self.loads.t0, self.loads.coef.copy())
+                self._step, self.loads.t0, self.loads.coef.copy(), self._wedge_state.copy())
 
     def set_state(self, saved):
-        q, qt, ae, frame, w, step, lt0, lcoef = saved
+        q, qt, ae, frame, w, step, lt0, lcoef, wedges = saved
+        self._wedge_state[:] = wedges
         sd = self._mbs.systemData
         sd.SetODE2Coordinates(q)
         sd.SetODE2Coordinates_t(qt)

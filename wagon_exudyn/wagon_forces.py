@@ -25,9 +25,18 @@ wheelset's forward speed (the spin perturbation settles within milliseconds and 
 Wickens' and Klingel's wheelset models), so the moment about the axle is not applied; the axle boxes still
 sit on the wheelsets by revolute joints.
 
-Friction. Each side's wedge pair is the regularised Coulomb element of :mod:`wagon_exudyn.wedge_element`
-(friction proportional to the control-spring force, coefficient depending on the direction of motion),
-acting vertically between bolster end and side frame. The side bearers (:mod:`wagon_exudyn.side_bearer`)
+Friction wedges. Each side frame's wedge pair is the equivalent element of :mod:`wagon_exudyn.wedge_equivalent`
+(friction proportional to the control springs' push, larger in compression than in extension; elasto-plastic
+stick-slip by default, or regularised), its friction part alone (``*_friction`` kernels): the control springs
+stand in the secondary nest, whose Exudyn spring-damper already carries their stiffness and preload (along the
+side frame's axes, turning with it on cant, with their shear stiffness). Its stroke ``z`` (:func:`wedge_stroke`)
+is the displacement of the bolster's material point at the nest relative to the side frame's, along the side
+frame's z axis (the columns the wedges slide on), zero in the reference configuration; the friction acts
+along that axis at that point. Exact rigid kinematics: a bogie rolled bodily on cant has no stroke (the
+bolster centre's height difference, 0.15 m x (1 - cos phi) = 0.9 mm at 160 mm cant, would exceed the 0.14 mm
+stick range of the wedges). The stick-slip state ``wedge_state`` (4, 2) = (anchor [m], slip) is frozen here;
+:func:`wedge_update` advances it once per converged step. ``wedge_out`` (4, 3) receives stroke [m], its rate
+[m/s] and the friction force on the bolster [N] of each side frame. The side bearers (:mod:`wagon_exudyn.side_bearer`)
 push between bolster and carbody and go solid, which bounds the carbody's roll. The bogie's yaw friction
 (side bearers and centre bowl) is a regularised Coulomb torque between carbody and bolster.
 """
@@ -41,7 +50,7 @@ import numpy as np
 from ltd_core.track_interp import interp_linear, point_and_tangent
 from wagon_exudyn.contact_kernel import N_OUT, contact_forces
 from wagon_exudyn.side_bearer import side_bearer_force
-from wagon_exudyn.wedge_element import wedge_force
+from wagon_exudyn.wedge_equivalent import elastoplastic_friction, elastoplastic_update, regularised_friction
 
 # Bodies, in node order.
 CARBODY = 0
@@ -52,8 +61,9 @@ AXLE_BOXES = tuple(range(11, 19))       # axle 1 right, axle 1 left, axle 2 righ
 N_BODIES = 19
 N_COORD = 6 * N_BODIES
 
-#: Layout of the ``fric`` parameter array.
-FRIC = ("wedge_k", "wedge_p0", "mu_load", "mu_unload", "v_reg", "nest_y", "yaw_torque", "yaw_rate")
+#: Layout of the ``fric`` parameter array (wedge_law: code of parameters.WEDGE_LAWS; seat_height [m]: height of
+#: the wedges' point of action, the nest's; the wedge element's own parameters are ``EquivalentWedge.packed``).
+FRIC = ("wedge_law", "seat_height", "yaw_torque", "yaw_rate")
 #: Layout of the ``bearers`` parameter array (side bearers, :mod:`wagon_exudyn.side_bearer`).
 BEARERS = ("k", "preload", "travel", "k_stop", "half_spacing", "plate_height")
 #: Layout of the ``misc`` parameter array.
@@ -92,12 +102,103 @@ def _gmat(ax, ay):
     return g
 
 
+@numba.njit(cache=True, inline="always")
+def _add_moment_xyz(f, b, ang, mx, my, mz):
+    """Add a moment (mx, my, mz) (frame axes) on body b to the generalized forces of its angles: G^T m
+    (:func:`_gmat`), without temporary arrays."""
+    cx, sx, cy, sy = math.cos(ang[b, 0]), math.sin(ang[b, 0]), math.cos(ang[b, 1]), math.sin(ang[b, 1])
+    f[6 * b + 3] += mx
+    f[6 * b + 4] += cx * my + sx * mz
+    f[6 * b + 5] += sy * mx - sx * cy * my + cx * cy * mz
+
+
+@numba.njit(cache=True, inline="always")
+def _add_force_pair(f, ang, b1, w1, b2, w2, fx, fy, fz):
+    """Add the force (fx, fy, fz) (frame axes) on body b1 at lever arm w1 from its centre, and its opposite on
+    body b2 at lever arm w2, with their moments."""
+    f[6 * b1 + 0] += fx
+    f[6 * b1 + 1] += fy
+    f[6 * b1 + 2] += fz
+    f[6 * b2 + 0] -= fx
+    f[6 * b2 + 1] -= fy
+    f[6 * b2 + 2] -= fz
+    _add_moment_xyz(f, b1, ang, w1[1] * fz - w1[2] * fy, w1[2] * fx - w1[0] * fz, w1[0] * fy - w1[1] * fx)
+    _add_moment_xyz(f, b2, ang, -(w2[1] * fz - w2[2] * fy), -(w2[2] * fx - w2[0] * fz), -(w2[0] * fy - w2[1] * fx))
+
+
 @numba.njit(cache=True)
 def _add_moment(f, b, ang, m):
     """Add a moment m (frame axes) on body b to the generalized forces of its angles: G^T m."""
-    g = _gmat(ang[b, 0], ang[b, 1])
+    _add_moment_xyz(f, b, ang, m[0], m[1], m[2])
+
+
+@numba.njit(cache=True, inline="always")
+def _rotate(ax, ay, az, x, y, z):
+    """Rx(ax) Ry(ay) Rz(az) (x, y, z), as :func:`_rxyz` without a temporary matrix."""
+    cx, sx, cy, sy, cz, sz = math.cos(ax), math.sin(ax), math.cos(ay), math.sin(ay), math.cos(az), math.sin(az)
+    return (cy * cz * x - cy * sz * y + sy * z,
+            (sx * sy * cz + cx * sz) * x + (-sx * sy * sz + cx * cz) * y - sx * cy * z,
+            (-cx * sy * cz + sx * sz) * x + (cx * sy * sz + sx * cz) * y + cx * cy * z)
+
+
+@numba.njit(cache=True, inline="always")
+def _omega(q, qt, b):
+    """Angular velocity (frame axes) of body b from its Rxyz angle rates: G d(angles)/dt (:func:`_gmat`)."""
+    cx, sx, cy, sy = math.cos(q[6 * b + 3]), math.sin(q[6 * b + 3]), math.cos(q[6 * b + 4]), math.sin(q[6 * b + 4])
+    a0, a1, a2 = qt[6 * b + 3], qt[6 * b + 4], qt[6 * b + 5]
+    return a0 + sy * a2, cx * a1 - sx * cy * a2, sx * a1 + cx * cy * a2
+
+
+@numba.njit(cache=True)
+def wedge_stroke(q, qt, ref, sfi, seat_height):
+    """Stroke of side frame ``sfi``'s wedges (0..3, SIDE_FRAMES order) between bolster end and side frame.
+
+    Returns ``(z [m], v [m/s], e, wb, ws)``, the last three 3-tuples: the displacement of the bolster's material
+    point at the nest (reference point ``(x, y)`` of the side frame at ``seat_height``) relative to the side
+    frame's, along the side frame's z axis ``e`` (up positive; zero in the reference configuration), its rate,
+    and the point's lever arms from the bolster's and the side frame's centres (frame axes).
+    """
+    sfb = SIDE_FRAMES[sfi]
+    bb = BOLSTERS[sfi // 2]
+    wb = _rotate(q[6 * bb + 3], q[6 * bb + 4], q[6 * bb + 5], ref[sfb, 0] - ref[bb, 0], ref[sfb, 1] - ref[bb, 1],
+                 seat_height - ref[bb, 2])
+    hs = seat_height - ref[sfb, 2]
+    ax, ay = q[6 * sfb + 3], q[6 * sfb + 4]
+    e = _rotate(ax, ay, q[6 * sfb + 5], 0.0, 0.0, 1.0)
+    ws = (hs * e[0], hs * e[1], hs * e[2])
+    omb = _omega(q, qt, bb)
+    oms = _omega(q, qt, sfb)
+    z = 0.0
+    v = 0.0
     for j in range(3):
-        f[6 * b + 3 + j] += g[0, j] * m[0] + g[1, j] * m[1] + g[2, j] * m[2]
+        k, m = (j + 1) % 3, (j + 2) % 3
+        d = ref[bb, j] + q[6 * bb + j] + wb[j] - ref[sfb, j] - q[6 * sfb + j] - ws[j]
+        # relative velocity of the two material points, and de/dt = omega_s x e
+        vd = (qt[6 * bb + j] + omb[k] * wb[m] - omb[m] * wb[k]) - (qt[6 * sfb + j] + oms[k] * ws[m] - oms[m] * ws[k])
+        edot = oms[k] * e[m] - oms[m] * e[k]
+        z += e[j] * d
+        v += e[j] * vd + edot * d
+    return z, v, e, wb, ws
+
+
+@numba.njit(cache=True)
+def wedge_update(q, qt, ref, fric, wedge, wedge_state):
+    """Advance the stick-slip state ``wedge_state`` (4, 2) in place after a converged step that ended at
+    ``q, qt`` (:func:`wagon_exudyn.wedge_equivalent.elastoplastic_update`; nothing for the regularised law)."""
+    if fric[0] != 0.0:
+        return
+    for sfi in range(4):
+        z, v, e, wb, ws = wedge_stroke(q, qt, ref, sfi, fric[1])
+        wedge_state[sfi, 0], wedge_state[sfi, 1] = elastoplastic_update(z, wedge_state[sfi, 0],
+                                                                        wedge_state[sfi, 1], wedge)
+
+
+@numba.njit(cache=True)
+def wedge_rest(q, qt, ref, fric, wedge_state):
+    """Wedges stuck without friction force at ``q``: anchors at the strokes, slip 0 (``wedge_state`` in place)."""
+    for sfi in range(4):
+        z, v, e, wb, ws = wedge_stroke(q, qt, ref, sfi, fric[1])
+        wedge_state[sfi, 0], wedge_state[sfi, 1] = z, 0.0
 
 
 @numba.njit(cache=True)
@@ -140,11 +241,13 @@ def track_under(px, py, s_f, ds, x, y, tx, ty):
 
 @numba.njit(cache=True)
 def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, cant,
-                       values, slopes, y0, dy, side, cparams, fric, bearers, misc, loads_t0, loads, f, wheels, work):
+                       values, slopes, y0, dy, side, cparams, fric, wedge, wedge_state, wedge_out, bearers, misc,
+                       loads_t0, loads, f, wheels, work):
     """Generalized forces ``f`` (N_COORD,) of the generic element and the wheel outputs ``wheels`` (8, N_OUT).
 
     ``q, qt``: node coordinates (displacements from ``ref`` (19, 3) and Rxyz angles) and their rates. ``work``
-    (8, 10) is scratch for the contact state. Track arrays as :class:`ltd_core.track.TrackTables`.
+    (8, 10) is scratch for the contact state. Track arrays as :class:`ltd_core.track.TrackTables`. ``wedge``:
+    ``EquivalentWedge.packed``; ``wedge_state`` (4, 2) read only; ``wedge_out`` (4, 3) written (module doc).
     """
     nb = ref.shape[0]
     for i in range(f.shape[0]):
@@ -269,18 +372,18 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
             else:
                 _add_moment(f, b, ang, np.array([gx, gy, vz]))
 
-    # --- friction wedges: vertical, between bolster end and side frame ------------------------------------
-    kc, p0, mul, muu, vreg, yn = fric[0], fric[1], fric[2], fric[3], fric[4], fric[5]
+    # --- friction wedges: between bolster end and side frame, along the side frame's columns ---------------
+    law, seat = fric[0], fric[1]
     for sfi in range(4):
         sfb = SIDE_FRAMES[sfi]
         bb = BOLSTERS[sfi // 2]
-        y_side = -yn if sfi % 2 == 0 else yn
-        dz = (q[6 * bb + 2] + ang[bb, 0] * y_side) - q[6 * sfb + 2]
-        vz = (vel[bb, 2] + angt[bb, 0] * y_side) - vel[sfb, 2]
-        fw = wedge_force(dz, vz, kc, p0, mul, muu, vreg)
-        f[6 * bb + 2] += fw
-        f[6 * bb + 3] += y_side * fw
-        f[6 * sfb + 2] -= fw
+        z, vz, e, wb, ws = wedge_stroke(q, qt, ref, sfi, seat)
+        if law == 0.0:
+            fw, _, _ = elastoplastic_friction(z, vz, wedge_state[sfi, 0], wedge_state[sfi, 1], wedge)
+        else:
+            fw, _, _ = regularised_friction(z, vz, wedge)
+        wedge_out[sfi, 0], wedge_out[sfi, 1], wedge_out[sfi, 2] = z, vz, fw
+        _add_force_pair(f, ang, bb, wb, sfb, ws, fw * e[0], fw * e[1], fw * e[2])
 
     # --- side bearers: between bolster top and carbody, along the bolster's normal ---------------------------
     ac = _rxyz(ang[CARBODY, 0], ang[CARBODY, 1], ang[CARBODY, 2])
@@ -299,20 +402,10 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
             d = (nx * (pos[bb, 0] + wb[0] - pos[CARBODY, 0] - wc[0]) + ny * (pos[bb, 1] + wb[1] - pos[CARBODY, 1]
                  - wc[1]) + nz * (pos[bb, 2] + wb[2] - pos[CARBODY, 2] - wc[2]))
             fb = side_bearer_force(d, kb, pb, tb_, ks)
-            fx, fy, fz = fb * nx, fb * ny, fb * nz
-            f[6 * CARBODY + 0] += fx
-            f[6 * CARBODY + 1] += fy
-            f[6 * CARBODY + 2] += fz
-            f[6 * bb + 0] -= fx
-            f[6 * bb + 1] -= fy
-            f[6 * bb + 2] -= fz
-            _add_moment(f, CARBODY, ang, np.array([wc[1] * fz - wc[2] * fy, wc[2] * fx - wc[0] * fz,
-                                                   wc[0] * fy - wc[1] * fx]))
-            _add_moment(f, bb, ang, np.array([-(wb[1] * fz - wb[2] * fy), -(wb[2] * fx - wb[0] * fz),
-                                              -(wb[0] * fy - wb[1] * fx)]))
+            _add_force_pair(f, ang, CARBODY, wc, bb, wb, fb * nx, fb * ny, fb * nz)
 
     # --- yaw friction of side bearers and centre bowl ------------------------------------------------------
-    tmax, wreg = fric[6], fric[7]
+    tmax, wreg = fric[2], fric[3]
     for bi in range(2):
         bb = BOLSTERS[bi]
         rate = angt[bb, 2] - angt[CARBODY, 2]
@@ -347,7 +440,8 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
 
 @numba.njit(cache=True)
 def jacobian(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, cant, values, slopes, y0, dy,
-             side, cparams, fric, bearers, misc, loads_t0, loads, cols, fq, fqt, jac, f0, f1, wheels, work):
+             side, cparams, fric, wedge, wedge_state, wedge_out, bearers, misc, loads_t0, loads, cols, fq, fqt, jac,
+             f0, f1, wheels, work):
     """Jacobian of the element's left-hand side (minus the forces) by forward differences over ``cols``:
     ``jac = -(df/dq) fq - (df/dq_t) fqt`` in the columns of ``cols``, zero elsewhere."""
     n = q.shape[0]
@@ -355,7 +449,8 @@ def jacobian(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, ca
         for j in range(n):
             jac[i, j] = 0.0
     generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, cant, values, slopes,
-                       y0, dy, side, cparams, fric, bearers, misc, loads_t0, loads, f0, wheels, work)
+                       y0, dy, side, cparams, fric, wedge, wedge_state, wedge_out, bearers, misc, loads_t0, loads,
+                       f0, wheels, work)
     for c in cols:
         for which in range(2):
             if which == 0:
@@ -367,7 +462,8 @@ def jacobian(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, ca
                 old = qt[c]
                 qt[c] = old + h
             generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, cant, values,
-                               slopes, y0, dy, side, cparams, fric, bearers, misc, loads_t0, loads, f1, wheels, work)
+                               slopes, y0, dy, side, cparams, fric, wedge, wedge_state, wedge_out, bearers, misc,
+                               loads_t0, loads, f1, wheels, work)
             fac = fq if which == 0 else fqt
             for i in range(n):
                 jac[i, c] -= (f1[i] - f0[i]) / h * fac

@@ -35,7 +35,8 @@ Kernels (numba ``@njit``, scalar float math, for an Exudyn user function) take t
 ``EquivalentWedge.packed`` and return ``(F [N], dF/dz [N/m], dF/dv [N s/m])``; the ``*_numpy`` twins are
 independent vectorised implementations for testing. ``dF/dz`` is the exact derivative of the returned force
 (about ``-(k_b + n k_s)`` while sticking, ``-n k_s (1 + c)`` while sliding); it is continuous everywhere except
-where the control springs lift off their seats (``F_s = 0``, far outside service).
+where the control springs lift off their seats (``F_s = 0``, far outside service). The ``*_friction`` kernels
+return the friction part ``F_f`` alone, for a vehicle model whose spring nest already holds the control springs.
 """
 from __future__ import annotations
 
@@ -214,6 +215,16 @@ def _friction_ep(z, anchor, slip, p):
 
 
 @njit(cache=True)
+def elastoplastic_friction(z, v, anchor, slip, p):
+    """Friction part ``F_f`` of :func:`elastoplastic_force` alone, without the control springs' ``n F_s``:
+    ``(F_f [N], dF_f/dz [N/m], dF_f/dv [N s/m])``, same arguments.
+
+    For a vehicle model whose secondary spring nest already holds the control springs (the detailed wagon)."""
+    ff, dff, trial, lo, hi = _friction_ep(z, anchor, slip, p)
+    return ff, dff, 0.0
+
+
+@njit(cache=True)
 def elastoplastic_force(z, v, anchor, slip, p):
     """Force of the equivalent wedges, elasto-plastic law.
 
@@ -234,8 +245,8 @@ def elastoplastic_force(z, v, anchor, slip, p):
     (F [N], dF/dz [N/m], dF/dv [N s/m]), F the vertical force of the side frame on the bolster, up positive.
     """
     spring, dspring, push, dpush = _push(z, p)
-    ff, dff, trial, lo, hi = _friction_ep(z, anchor, slip, p)
-    return spring + ff, dspring + dff, 0.0
+    ff, dff, dffv = elastoplastic_friction(z, v, anchor, slip, p)
+    return spring + ff, dspring + dff, dffv
 
 
 @njit(cache=True)
@@ -254,18 +265,27 @@ def elastoplastic_update(z, anchor, slip, p):
 
 
 @njit(cache=True)
-def regularised_force(z, v, p):
-    """Force of the equivalent wedges, regularised law without state: ``(F [N], dF/dz [N/m], dF/dv [N s/m])``.
-
-    ``z`` [m] and ``v`` [m/s] as in :func:`elastoplastic_force`; dynamic coefficients, ``v_eps`` from ``p``.
-    """
+def regularised_friction(z, v, p):
+    """Friction part ``F_f`` of :func:`regularised_force` alone, without the control springs' ``n F_s``:
+    ``(F_f [N], dF_f/dz [N/m], dF_f/dv [N s/m])``, same arguments."""
     spring, dspring, push, dpush = _push(z, p)
     cm = 0.5 * (p[I_CC] + p[I_CE])
     cd = 0.5 * (p[I_CC] - p[I_CE])
     g = math.tanh(v / p[I_VEPS])
     shape = g * (cm - cd * g)
     dshape = (1.0 - g * g) / p[I_VEPS] * (cm - 2.0 * cd * g)
-    return spring - push * shape, dspring - dpush * shape, -push * dshape
+    return -push * shape, -dpush * shape, -push * dshape
+
+
+@njit(cache=True)
+def regularised_force(z, v, p):
+    """Force of the equivalent wedges, regularised law without state: ``(F [N], dF/dz [N/m], dF/dv [N s/m])``.
+
+    ``z`` [m] and ``v`` [m/s] as in :func:`elastoplastic_force`; dynamic coefficients, ``v_eps`` from ``p``.
+    """
+    spring, dspring, push, dpush = _push(z, p)
+    ff, dff, dffv = regularised_friction(z, v, p)
+    return spring + ff, dspring + dff, dffv
 
 
 @njit(cache=True)
@@ -330,6 +350,12 @@ def elastoplastic_force_numpy(z, v, anchor, slip, p):
     return spring + ff, dspring + dff, np.zeros_like(ff)
 
 
+def elastoplastic_friction_numpy(z, v, anchor, slip, p):
+    """Numpy twin of :func:`elastoplastic_friction`."""
+    ff, dff, _, _, _, _, _ = _friction_ep_numpy(z, anchor, slip, p)
+    return ff, dff, np.zeros_like(ff)
+
+
 def elastoplastic_update_numpy(z, anchor, slip, p):
     """Numpy twin of :func:`elastoplastic_update`."""
     _, _, f, lo, hi, _, _ = _friction_ep_numpy(z, anchor, slip, p)
@@ -340,8 +366,8 @@ def elastoplastic_update_numpy(z, anchor, slip, p):
     return new_anchor, new_slip
 
 
-def regularised_force_numpy(z, v, p):
-    """Numpy twin of :func:`regularised_force`."""
+def regularised_friction_numpy(z, v, p):
+    """Numpy twin of :func:`regularised_friction`."""
     z, v = np.broadcast_arrays(np.asarray(z, float), np.asarray(v, float))
     spring, dspring, push, dpush = _push_numpy(z, p)
     cc, ce, ve = p[I_CC], p[I_CE], p[I_VEPS]
@@ -349,7 +375,15 @@ def regularised_force_numpy(z, v, p):
     # F_f = -P (cc (g - g^2)/2 + ce (g + g^2)/2), written by direction: cc weights motion down (g < 0).
     shape = 0.5 * cc * (g - g * g) + 0.5 * ce * (g + g * g)
     dshape = (1.0 - g * g) / ve * (0.5 * cc * (1.0 - 2.0 * g) + 0.5 * ce * (1.0 + 2.0 * g))
-    return spring - push * shape, dspring - dpush * shape, -push * dshape
+    return -push * shape, -dpush * shape, -push * dshape
+
+
+def regularised_force_numpy(z, v, p):
+    """Numpy twin of :func:`regularised_force`."""
+    z, v = np.broadcast_arrays(np.asarray(z, float), np.asarray(v, float))
+    spring, dspring, _, _ = _push_numpy(z, p)
+    ff, dff, dffv = regularised_friction_numpy(z, v, p)
+    return spring + ff, dspring + dff, dffv
 
 
 def elastoplastic_history_numpy(z, p, anchor, slip):

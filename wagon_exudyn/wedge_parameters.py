@@ -257,3 +257,15 @@ def barber_32_5t() -> WedgeParameters:
       break-away (mu_s > mu_d on stiff faces); much above 0.1 the damper's force starts to alter the wedging.
     """
     return WedgeParameters(name="barber_32_5t")
+
+
+#: Named wedge sets: name -> factory of its :class:`WedgeParameters`.
+WEDGE_SETS = {"barber_32_5t": barber_32_5t}
+
+
+def wedge_set(name: str) -> WedgeParameters:
+    """The named wedge set ``name`` (see :data:`WEDGE_SETS`)."""
+    try:
+        return WEDGE_SETS[name]()
+    except (KeyError, TypeError):
+        raise ModelError(f"wedge set: {name!r} is not known; known are {sorted(WEDGE_SETS)}") from None

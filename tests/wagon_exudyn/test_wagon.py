@@ -31,21 +31,30 @@ def perturb(w, body, coord, value):
 
 def test_static_wheel_loads_after_settling():
     """At rest on straight level track, from a perturbed start, every Q settles within 1 % of Q0 and the sum
-    of Q is the weight within 0.1 %."""
+    of Q is the weight within 0.1 %.
+
+    The carbody starts 2 mm high: its centre plates pull the bolsters up, the wedges slide in extension and
+    lock them about 2 mm above the static position (the friction carries what the nest lacks, a dead band of
+    the stick-slip wedges). The carbody then bounces on the locked suspension (about 7 Hz, some 2 % damping from
+    pads and centre plates), which takes about 4 s to settle to 0.1 %."""
     w = DetailedWagon(straight_track())
     w.initialize(0.0, 100.0, 0.0)
     perturb(w, wf.CARBODY, 2, 2e-3)          # carbody 2 mm high
     for b in wf.WHEELSETS:
         perturb(w, b, 2, 3e-5)               # wheelsets 30 um high: the contact unloads
-    w.do_step(0.01)
-    early = w.outputs()["wheel_Q"]
-    for _ in range(15):
+    early = []
+    for _ in range(20):
+        w.do_step(0.001)
+        early.append(w.outputs()["wheel_Q"])
+    for _ in range(50):
         w.do_step(0.1)
     o = w.outputs()
+    wedges = w.wedge_forces()
     w.close()
     p = w.p
+    assert np.all(wedges[:, 4] == 0.0) and np.all(wedges[:, 0] > 1e-3)    # stuck, the bolsters held high
     q0 = p.static_wheel_load
-    assert np.max(np.abs(early - q0)) > 0.01 * q0          # the perturbation was felt
+    assert np.max(np.abs(np.array(early) - q0)) > 0.05 * q0          # the perturbation was felt
     assert np.all(np.abs(o["wheel_Q"] - q0) < 0.01 * q0), o["wheel_Q"]
     assert abs(o["wheel_Q"].sum() - p.total_mass * G) < 1e-3 * p.total_mass * G
     assert np.all(np.abs(o["dQ_Q"]) < 0.01)

@@ -1,4 +1,4 @@
-"""Safety indices: Nadal's limit, the 2 m sliding mean, derailment checks; the interim wedge element."""
+"""Safety indices: Nadal's limit, the 2 m sliding mean, derailment checks."""
 import math
 
 import numpy as np
@@ -6,7 +6,6 @@ import pytest
 
 from ltd_core.errors import InstabilityError, ModelError
 from wagon_exudyn.indices import DerailmentMonitor, nadal_limit, sliding_mean
-from wagon_exudyn.wedge_element import wedge_force
 
 
 def test_nadal():
@@ -43,18 +42,3 @@ def test_monitor_stops_climb_and_lift():
     with pytest.raises(InstabilityError, match="contact table"):
         DerailmentMonitor(["1R", "1L"]).check(0, 0, [1e5, 1e5], [0, 0], [0, 0], [0, 1])
 
-
-def test_wedge_element_loop_dissipation_and_asymmetry():
-    """Harmonic motion of the bolster: the loop dissipates (mu_load + mu_unload) 2 A P0 per cycle (the control-
-    spring term integrates to zero), and the force is larger moving down (loading) than up."""
-    k, p0, mul, muu, vreg = 4e5, 1.5e4, 0.35, 0.25, 1e-4
-    amp, omega = 0.01, 2 * math.pi * 2.0
-    t = np.linspace(0.0, 1.0 / 2.0, 20001)
-    z = amp * np.sin(omega * t)
-    v = amp * omega * np.cos(omega * t)
-    f = np.array([wedge_force(zi, vi, k, p0, mul, muu, vreg) for zi, vi in zip(z, v)])
-    work = np.trapezoid(f * v, t)
-    assert -work == pytest.approx((mul + muu) * 2 * amp * p0, rel=0.01)
-    assert wedge_force(0.0, -0.1, k, p0, mul, muu, vreg) == pytest.approx(mul * p0)
-    assert wedge_force(0.0, 0.1, k, p0, mul, muu, vreg) == pytest.approx(-muu * p0)
-    assert wedge_force(1.0, -0.1, k, p0, mul, muu, vreg) == 0.0           # spring fully unloaded

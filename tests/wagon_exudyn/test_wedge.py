@@ -373,6 +373,27 @@ def test_numba_kernels_equal_numpy_twins():
                                we.elastoplastic_history_numpy(zh, PK, 0.0, 0.0), rtol=1e-12, atol=1e-7)
 
 
+def test_friction_kernels_are_the_force_without_the_control_springs():
+    """The friction-only kernels (the wagon's, whose nest holds the control springs) against their numpy twins,
+    and force = n F_s + friction with n F_s = n max(0, F0 - k_s z) written out here."""
+    rng = np.random.default_rng(11)
+    z, v, anchor, slip = _random_states(rng, 2000)
+    spring = DEFAULT.n_wedges * np.maximum(0.0, DEFAULT.spring_preload - DEFAULT.spring_stiffness * z)
+    dspring = np.where(spring > 0.0, -DEFAULT.n_wedges * DEFAULT.spring_stiffness, 0.0)
+    scale = np.array([1e5, 1e9, 1e9])
+    for kernel, twin, force, args in (
+            (we.elastoplastic_friction, we.elastoplastic_friction_numpy, we.elastoplastic_force, (z, v, anchor, slip)),
+            (we.regularised_friction, we.regularised_friction_numpy, we.regularised_force, (z, v))):
+        got = np.array([kernel(*a, PK) for a in zip(*args)]).T
+        total = np.array([force(*a, PK) for a in zip(*args)]).T
+        for g, r, s in zip(got, twin(*args, PK), scale):
+            np.testing.assert_allclose(g, r, rtol=1e-12, atol=1e-12 * s)
+        np.testing.assert_allclose(total[0], spring + got[0], rtol=1e-12, atol=1e-7)
+        np.testing.assert_allclose(total[1], dspring + got[1], rtol=1e-12, atol=1e-3)
+        np.testing.assert_array_equal(total[2], got[2])
+        assert np.ptp(got[0]) > 1e3            # the friction is not zero
+
+
 def test_kernel_derivatives_equal_finite_differences():
     rng = np.random.default_rng(7)
     z, v, anchor, slip = _random_states(rng, 3000)
