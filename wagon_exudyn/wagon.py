@@ -518,20 +518,25 @@ class DetailedWagon(WagonUnit):
         return float(self._frame_at(self.time)[1] + qt[0])
 
     def get_state(self):
-        """Coordinates, velocities, Lagrange multipliers, frame, coupler work, step, coupler loads and the wedges'
-        stick-slip state (generalized-alpha's internal accelerations are not restorable: a restored run continues
-        to about 1e-7, FACTS.md)."""
+        """Coordinates, velocities, Lagrange multipliers, frame, coupler work, step, coupler loads, the wedges'
+        stick-slip state and the accelerations.
+
+        Generalized-alpha's internal (algorithmic) accelerations are not restorable: a restored run continues to
+        about 1e-7 (FACTS.md). Restoring the accelerations (the next step's Newton start) cuts that difference
+        about 20 times; it matters with the stuck wedges, whose 335 MN/m turn 0.1 um into 30 N of friction."""
         sd = self._mbs.systemData
         return (np.array(sd.GetODE2Coordinates()), np.array(sd.GetODE2Coordinates_t()),
                 np.array(sd.GetAECoordinates()), self._frame.copy(), self.coupler_work,
-                self._step, self.loads.t0, self.loads.coef.copy(), self._wedge_state.copy())
+                self._step, self.loads.t0, self.loads.coef.copy(), self._wedge_state.copy(),
+                np.array(sd.GetODE2Coordinates_tt()))
 
     def set_state(self, saved):
-        q, qt, ae, frame, w, step, lt0, lcoef, wedges = saved
+        q, qt, ae, frame, w, step, lt0, lcoef, wedges, qtt = saved
         self._wedge_state[:] = wedges
         sd = self._mbs.systemData
         sd.SetODE2Coordinates(q)
         sd.SetODE2Coordinates_t(qt)
+        sd.SetODE2Coordinates_tt(qtt)
         sd.SetAECoordinates(ae)
         self._frame[:] = frame
         self.coupler_work, self._step = w, step

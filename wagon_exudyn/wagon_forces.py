@@ -32,9 +32,9 @@ stand in the secondary nest, whose Exudyn spring-damper already carries their st
 side frame's axes, turning with it on cant, with their shear stiffness). Its stroke ``z`` (:func:`wedge_stroke`)
 is the displacement of the bolster's material point at the nest relative to the side frame's, along the side
 frame's z axis (the columns the wedges slide on), zero in the reference configuration; the friction acts
-along that axis at that point. Exact rigid kinematics: a bogie rolled bodily on cant has no stroke (the
-bolster centre's height difference, 0.15 m x (1 - cos phi) = 0.9 mm at 160 mm cant, would exceed the 0.14 mm
-stick range of the wedges). The stick-slip state ``wedge_state`` (4, 2) = (anchor [m], slip) is frozen here;
+along that axis at that point. Exact rigid kinematics: a bogie rolled bodily on cant has no stroke (a stroke
+linearised in the roll, from the bodies' centre heights, reads 1.06 mm at 160 mm cant, six times the wedges'
+0.17 mm stick range from limit to limit). The stick-slip state ``wedge_state`` (4, 2) = (anchor [m], slip) is frozen here;
 :func:`wedge_update` advances it once per converged step. ``wedge_out`` (4, 3) receives stroke [m], its rate
 [m/s] and the friction force on the bolster [N] of each side frame. The side bearers (:mod:`wagon_exudyn.side_bearer`)
 push between bolster and carbody and go solid, which bounds the carbody's roll. The bogie's yaw friction
