@@ -15,15 +15,18 @@ track-following frame, couplers and the optional speed drive. Static spring prel
 springs (in their own frames, so they turn with the bodies on cant), so the reference configuration is the
 static equilibrium on straight level track.
 
-Friction wedges: the stick-slip equivalent element of :mod:`wagon_exudyn.wedge_equivalent` for the named wedge
-set of the parameters (:meth:`WagonParameters.wedge_parameters`), one per side frame. The secondary nest
+Friction wedges: the equivalent element of :mod:`wagon_exudyn.wedge_equivalent` (stick-slip, or regularised by
+``WagonParameters.wedge_law``) for the named wedge set of the parameters (:meth:`WagonParameters.wedge_parameters`),
+one per side frame. The secondary nest
 (``secondary_stiffness``) is the whole nest, load springs and the wedges' control springs together, so the
 element contributes its friction alone: the control springs' force ``n F_s`` stays in the nest's Exudyn
 spring-damper, which turns with the side frame on cant and carries their shear stiffness as well, and the
 friction's limits still follow the control springs' push at the element's own stroke. At the reference
 configuration the wedges are stuck without friction force, so the static equilibrium is the nest's alone. The
-stick-slip state (anchor, slip per side frame) is frozen during a step's Newton iterations and advanced once
-per converged step, at the start of the next one (``_on_step``); ``get_state``/``set_state`` carry it.
+column faces' lateral friction (same normal force, same stick-slip law) damps the bolsters' lateral swing on
+the nests. The stick-slip state (anchor and slip, vertical and lateral, per side frame) is frozen during a
+step's Newton iterations and advanced once per converged step, at the start of the next one (``_on_step``);
+``get_state``/``set_state`` carry it.
 """
 from __future__ import annotations
 
@@ -217,8 +220,8 @@ class DetailedWagon(WagonUnit):
         self.wedge = EquivalentWedge.from_parameters(p.wedge_parameters(), smoothing=p.wedge_smoothing,
                                                      velocity_scale=p.wedge_slip_velocity)
         self._wedge_p = self.wedge.packed
-        self._wedge_state = np.zeros((4, 2))
-        self._wedge_out = np.zeros((4, 3))
+        self._wedge_state = np.zeros((4, 4))
+        self._wedge_out = np.zeros((4, 6))
         self._bearers = np.array([p.side_bearer_stiffness, p.side_bearer_preload, p.side_bearer_travel,
                                   p.side_bearer_stop_stiffness, p.side_bearer_half_spacing, p.centre_plate_height])
         self._misc = np.zeros(len(wf.MISC))
@@ -237,9 +240,9 @@ class DetailedWagon(WagonUnit):
         for b in wf.WHEELSETS:
             cols += list(range(6 * b, 6 * b + 6))
         for b in wf.BOLSTERS:
-            cols += [6 * b + 2, 6 * b + 3, 6 * b + 5]
-        for b in wf.SIDE_FRAMES:
-            cols += [6 * b + 2]
+            cols += [6 * b + 1, 6 * b + 2, 6 * b + 3, 6 * b + 5]
+        for b in wf.SIDE_FRAMES:            # the wedges' strokes, vertical and lateral
+            cols += [6 * b + 1, 6 * b + 2]
         cols += [6 * wf.CARBODY + j for j in (2, 3, 4, 5)]
         self._cols = np.array(sorted(cols), dtype=np.int64)
         tb = self._tb
@@ -462,15 +465,22 @@ class DetailedWagon(WagonUnit):
         wf.generalized_forces(q, qt, self.time, *self._args(), self._f1, self._wheels_j, self._work_j)
         return self._wheels_j.copy()
 
-    def wedge_forces(self) -> np.ndarray:
-        """Wedges of the 4 side frames (order :data:`wagon_forces.SIDE_FRAMES`) at the current state, (4, 5):
-        stroke [m] (bolster against side frame along its columns, up positive, 0 at the static position), its
-        rate [m/s], friction force on the bolster [N] (up positive, the force the last step converged with), and
-        the stick-slip state that step ran with: anchor [m] and slip (0 stuck, +1 sliding in compression, -1 in
-        extension). The next step advances the state from it before it runs."""
+    def wedge_forces(self) -> dict:
+        """The wedges of the 4 side frames (arrays (4,), order :data:`wagon_forces.SIDE_FRAMES`) now.
+
+        ``stroke`` m (bolster against side frame along its columns, up positive, 0 at the static position),
+        ``rate`` m/s, ``friction`` N (on the bolster, up positive: the force the last step converged with),
+        ``anchor`` m and ``slip`` (0 stuck, +1 sliding in compression, -1 in extension) of the stick-slip state
+        that step ran with (the next step advances it before it runs); the same laterally (along the side frame's
+        y axis, to the left): ``lateral_stroke`` m, ``lateral_rate`` m/s, ``lateral_friction`` N,
+        ``lateral_anchor`` m, ``lateral_slip``."""
         q, qt = self._body_state()
         wf.generalized_forces(q, qt, self.time, *self._args(), self._f1, self._wheels_j, self._work_j)
-        return np.hstack([self._wedge_out, self._wedge_state])
+        out, st = self._wedge_out, self._wedge_state
+        return {"stroke": out[:, 0].copy(), "rate": out[:, 1].copy(), "friction": out[:, 2].copy(),
+                "anchor": st[:, 0].copy(), "slip": st[:, 1].copy(), "lateral_stroke": out[:, 3].copy(),
+                "lateral_rate": out[:, 4].copy(), "lateral_friction": out[:, 5].copy(),
+                "lateral_anchor": st[:, 2].copy(), "lateral_slip": st[:, 3].copy()}
 
     def outputs(self) -> dict:
         """The wagon now: ``time`` s; carbody ``s`` m (arc position), ``v`` m/s, ``a`` m/s^2 (along the track);

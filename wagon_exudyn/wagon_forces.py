@@ -32,11 +32,15 @@ stand in the secondary nest, whose Exudyn spring-damper already carries their st
 side frame's axes, turning with it on cant, with their shear stiffness). Its stroke ``z`` (:func:`wedge_stroke`)
 is the displacement of the bolster's material point at the nest relative to the side frame's, along the side
 frame's z axis (the columns the wedges slide on), zero in the reference configuration; the friction acts
-along that axis at that point. Exact rigid kinematics: a bogie rolled bodily on cant has no stroke (a stroke
-linearised in the roll, from the bodies' centre heights, reads 1.06 mm at 160 mm cant, six times the wedges'
-0.17 mm stick range from limit to limit). The stick-slip state ``wedge_state`` (4, 2) = (anchor [m], slip) is frozen here;
-:func:`wedge_update` advances it once per converged step. ``wedge_out`` (4, 3) receives stroke [m], its rate
-[m/s] and the friction force on the bolster [N] of each side frame. The side bearers (:mod:`wagon_exudyn.side_bearer`)
+along that axis at that point. The same point's displacement along the side frame's y axis is the lateral
+stroke, against which the column faces' lateral friction acts (``lateral_*`` kernels): the lateral damping of
+the secondary suspension; without it the carbody's yaw (body hunting, about 1 Hz) grows from 40 km/h on
+straight track once the stuck wedges lock the bolsters' roll. Exact rigid kinematics: a bogie rolled bodily on
+cant has no stroke (a stroke linearised in the roll, from the bodies' centre heights, reads 1.06 mm at 160 mm
+cant, six times the wedges' 0.17 mm stick range from limit to limit). The stick-slip state ``wedge_state``
+(4, 4) = (anchor [m], slip, lateral anchor [m], lateral slip) is frozen here; :func:`wedge_update` advances it
+once per converged step. ``wedge_out`` (4, 6) receives stroke [m], its rate [m/s], the friction force on the
+bolster [N], and the same three laterally, of each side frame. The side bearers (:mod:`wagon_exudyn.side_bearer`)
 push between bolster and carbody and go solid, which bounds the carbody's roll. The bogie's yaw friction
 (side bearers and centre bowl) is a regularised Coulomb torque between carbody and bolster.
 """
@@ -50,7 +54,8 @@ import numpy as np
 from ltd_core.track_interp import interp_linear, point_and_tangent
 from wagon_exudyn.contact_kernel import N_OUT, contact_forces
 from wagon_exudyn.side_bearer import side_bearer_force
-from wagon_exudyn.wedge_equivalent import elastoplastic_friction, elastoplastic_update, regularised_friction
+from wagon_exudyn.wedge_equivalent import (elastoplastic_friction, elastoplastic_update, lateral_friction,
+                                           lateral_update, regularised_friction, regularised_lateral_friction)
 
 # Bodies, in node order.
 CARBODY = 0
@@ -153,10 +158,11 @@ def _omega(q, qt, b):
 def wedge_stroke(q, qt, ref, sfi, seat_height):
     """Stroke of side frame ``sfi``'s wedges (0..3, SIDE_FRAMES order) between bolster end and side frame.
 
-    Returns ``(z [m], v [m/s], e, wb, ws)``, the last three 3-tuples: the displacement of the bolster's material
-    point at the nest (reference point ``(x, y)`` of the side frame at ``seat_height``) relative to the side
-    frame's, along the side frame's z axis ``e`` (up positive; zero in the reference configuration), its rate,
-    and the point's lever arms from the bolster's and the side frame's centres (frame axes).
+    Returns ``(z [m], v [m/s], y [m], vy [m/s], e, ey, wb, ws)``, the last four 3-tuples: the displacement of
+    the bolster's material point at the nest (reference point ``(x, y)`` of the side frame at ``seat_height``)
+    relative to the side frame's, along the side frame's z axis ``e`` (up positive; zero in the reference
+    configuration) and its rate, the same along its y axis ``ey``, and the point's lever arms from the
+    bolster's and the side frame's centres (frame axes).
     """
     sfb = SIDE_FRAMES[sfi]
     bb = BOLSTERS[sfi // 2]
@@ -165,40 +171,44 @@ def wedge_stroke(q, qt, ref, sfi, seat_height):
     hs = seat_height - ref[sfb, 2]
     ax, ay = q[6 * sfb + 3], q[6 * sfb + 4]
     e = _rotate(ax, ay, q[6 * sfb + 5], 0.0, 0.0, 1.0)
+    ey = _rotate(ax, ay, q[6 * sfb + 5], 0.0, 1.0, 0.0)
     ws = (hs * e[0], hs * e[1], hs * e[2])
     omb = _omega(q, qt, bb)
     oms = _omega(q, qt, sfb)
-    z = 0.0
-    v = 0.0
+    z = v = y = vy = 0.0
     for j in range(3):
         k, m = (j + 1) % 3, (j + 2) % 3
         d = ref[bb, j] + q[6 * bb + j] + wb[j] - ref[sfb, j] - q[6 * sfb + j] - ws[j]
-        # relative velocity of the two material points, and de/dt = omega_s x e
+        # relative velocity of the two material points, and de/dt = omega_s x e (likewise ey)
         vd = (qt[6 * bb + j] + omb[k] * wb[m] - omb[m] * wb[k]) - (qt[6 * sfb + j] + oms[k] * ws[m] - oms[m] * ws[k])
-        edot = oms[k] * e[m] - oms[m] * e[k]
         z += e[j] * d
-        v += e[j] * vd + edot * d
-    return z, v, e, wb, ws
+        v += e[j] * vd + (oms[k] * e[m] - oms[m] * e[k]) * d
+        y += ey[j] * d
+        vy += ey[j] * vd + (oms[k] * ey[m] - oms[m] * ey[k]) * d
+    return z, v, y, vy, e, ey, wb, ws
 
 
 @numba.njit(cache=True)
 def wedge_update(q, qt, ref, fric, wedge, wedge_state):
-    """Advance the stick-slip state ``wedge_state`` (4, 2) in place after a converged step that ended at
-    ``q, qt`` (:func:`wagon_exudyn.wedge_equivalent.elastoplastic_update`; nothing for the regularised law)."""
+    """Advance the stick-slip state ``wedge_state`` (4, 4) in place after a converged step that ended at
+    ``q, qt`` (:func:`wagon_exudyn.wedge_equivalent.elastoplastic_update` and ``lateral_update``, both from the
+    states the step ran with; nothing for the regularised law)."""
     if fric[0] != 0.0:
         return
     for sfi in range(4):
-        z, v, e, wb, ws = wedge_stroke(q, qt, ref, sfi, fric[1])
-        wedge_state[sfi, 0], wedge_state[sfi, 1] = elastoplastic_update(z, wedge_state[sfi, 0],
-                                                                        wedge_state[sfi, 1], wedge)
+        z, v, y, vy, e, ey, wb, ws = wedge_stroke(q, qt, ref, sfi, fric[1])
+        st = wedge_state[sfi]
+        ay, sy = lateral_update(y, z, st[2], st[3], st[0], st[1], wedge)
+        st[0], st[1] = elastoplastic_update(z, st[0], st[1], wedge)
+        st[2], st[3] = ay, sy
 
 
 @numba.njit(cache=True)
 def wedge_rest(q, qt, ref, fric, wedge_state):
     """Wedges stuck without friction force at ``q``: anchors at the strokes, slip 0 (``wedge_state`` in place)."""
     for sfi in range(4):
-        z, v, e, wb, ws = wedge_stroke(q, qt, ref, sfi, fric[1])
-        wedge_state[sfi, 0], wedge_state[sfi, 1] = z, 0.0
+        z, v, y, vy, e, ey, wb, ws = wedge_stroke(q, qt, ref, sfi, fric[1])
+        wedge_state[sfi, 0], wedge_state[sfi, 1], wedge_state[sfi, 2], wedge_state[sfi, 3] = z, 0.0, y, 0.0
 
 
 @numba.njit(cache=True)
@@ -247,7 +257,7 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
 
     ``q, qt``: node coordinates (displacements from ``ref`` (19, 3) and Rxyz angles) and their rates. ``work``
     (8, 10) is scratch for the contact state. Track arrays as :class:`ltd_core.track.TrackTables`. ``wedge``:
-    ``EquivalentWedge.packed``; ``wedge_state`` (4, 2) read only; ``wedge_out`` (4, 3) written (module doc).
+    ``EquivalentWedge.packed``; ``wedge_state`` (4, 4) read only; ``wedge_out`` (4, 6) written (module doc).
     """
     nb = ref.shape[0]
     for i in range(f.shape[0]):
@@ -377,13 +387,18 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
     for sfi in range(4):
         sfb = SIDE_FRAMES[sfi]
         bb = BOLSTERS[sfi // 2]
-        z, vz, e, wb, ws = wedge_stroke(q, qt, ref, sfi, seat)
+        z, vz, y, vy, e, ey, wb, ws = wedge_stroke(q, qt, ref, sfi, seat)
+        st = wedge_state[sfi]
         if law == 0.0:
-            fw, _, _ = elastoplastic_friction(z, vz, wedge_state[sfi, 0], wedge_state[sfi, 1], wedge)
+            fw, _, _ = elastoplastic_friction(z, vz, st[0], st[1], wedge)
+            fl, _, _ = lateral_friction(y, z, st[2], st[3], st[0], st[1], wedge)
         else:
             fw, _, _ = regularised_friction(z, vz, wedge)
-        wedge_out[sfi, 0], wedge_out[sfi, 1], wedge_out[sfi, 2] = z, vz, fw
-        _add_force_pair(f, ang, bb, wb, sfb, ws, fw * e[0], fw * e[1], fw * e[2])
+            fl, _, _ = regularised_lateral_friction(z, vz, vy, wedge)
+        out = wedge_out[sfi]
+        out[0], out[1], out[2], out[3], out[4], out[5] = z, vz, fw, y, vy, fl
+        _add_force_pair(f, ang, bb, wb, sfb, ws, fw * e[0] + fl * ey[0], fw * e[1] + fl * ey[1],
+                        fw * e[2] + fl * ey[2])
 
     # --- side bearers: between bolster top and carbody, along the bolster's normal ---------------------------
     ac = _rxyz(ang[CARBODY, 0], ang[CARBODY, 1], ang[CARBODY, 2])

@@ -20,7 +20,9 @@ Using the element in the wagon (per side frame, ``p = EquivalentWedge.from_param
 
 with ``z`` the bolster's vertical displacement relative to the side frame from the reference position (where
 each control spring carries ``spring_preload``), up positive, ``F`` the force of the side frame on the bolster
-(apply ``-F`` to the side frame), and the wedges' mass lumped into the bolster.
+(apply ``-F`` to the side frame), and the wedges' mass lumped into the bolster. The detailed wagon
+(:mod:`wagon_exudyn.wagon_forces`) does this with :func:`~wagon_exudyn.wedge_equivalent.elastoplastic_friction`,
+the friction alone, because its secondary spring nest already holds the control springs.
 """
 from __future__ import annotations
 

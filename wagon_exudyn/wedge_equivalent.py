@@ -24,6 +24,19 @@ frozen during a step's Newton iterations and advanced once per converged step by
 (``anchor := z + clip(trial) / k_b`` when a limit is reached), an implicit (backward Euler) return mapping: the
 force at a step's end depends only on that step's ``z`` and the previous step's state.
 
+Lateral friction of the column faces. The column faces also resist the bolster's lateral motion ``y`` relative
+to the side frame (in their own plane; the wedge passes the force on to the bolster through the slope face), and
+the lateral friction is the main lateral damping of a three-piece bogie's secondary suspension. Its normal
+force is the statics' column force of all the wedges, ``N1 = (n P + F_f) / tan(theta)`` (relaxed slope face, any
+vertical state), and its law is elasto-plastic like the vertical one, with its own state ``(anchor_y, slip_y)``::
+
+    F_y = clip(-k_y (y - anchor_y), -mu1 N1, mu1 N1)
+
+with ``mu1`` the column's static coefficient while stuck and its dynamic one while sliding, and ``k_y`` the
+tangential stiffness of column and slope face in series, per wedge, times ``n``. The two directions are
+independent (a box rather than Coulomb's circle: sliding both ways at once overestimates the friction by at
+most a factor sqrt(2)). The regularised law's lateral twin is ``-mu1 N1 tanh(v_y / v_eps)``.
+
 Regularised law, no state::
 
     g = tanh(v / v_eps),   F_f = -n P g (c_m - c_d g),   c_m = (c_c + c_e) / 2,   c_d = (c_c - c_e) / 2
@@ -36,7 +49,8 @@ Kernels (numba ``@njit``, scalar float math, for an Exudyn user function) take t
 independent vectorised implementations for testing. ``dF/dz`` is the exact derivative of the returned force
 (about ``-(k_b + n k_s)`` while sticking, ``-n k_s (1 + c)`` while sliding); it is continuous everywhere except
 where the control springs lift off their seats (``F_s = 0``, far outside service). The ``*_friction`` kernels
-return the friction part ``F_f`` alone, for a vehicle model whose spring nest already holds the control springs.
+return the friction part ``F_f`` alone, for a vehicle model whose spring nest already holds the control springs;
+the ``lateral_*`` kernels the lateral friction ``(F_y, dF_y/dy, dF_y/dz)``.
 """
 from __future__ import annotations
 
@@ -50,8 +64,8 @@ from ltd_core.errors import ModelError
 from wagon_exudyn.wedge_parameters import WedgeParameters, locked_stiffness
 
 # Layout of the packed parameter array.
-I_N, I_KS, I_F0, I_W, I_CC, I_CE, I_CCS, I_CES, I_KB, I_EPS, I_VEPS = range(11)
-N_PACKED = 11
+I_N, I_KS, I_F0, I_W, I_CC, I_CE, I_CCS, I_CES, I_KB, I_EPS, I_VEPS, I_MU1, I_MU1S, I_TAN, I_KY = range(15)
+N_PACKED = 15
 
 
 @dataclass(frozen=True)
@@ -77,8 +91,15 @@ class EquivalentWedge:
     velocity_scale : float
         ``v_eps`` of the regularised law [m/s].
     lateral_stiffness : float
-        Lateral stiffness the control springs add between bolster and side frame [N/m] (for the wagon model;
-        the kernels are vertical only).
+        Lateral stiffness the control springs add between bolster and side frame [N/m] (for the wagon model,
+        whose spring nest holds it; no kernel uses it).
+    column_friction, column_friction_static : float
+        Column face coefficients ``mu1`` for the lateral friction, sliding and at break-away [-] (0: no lateral
+        friction).
+    wedge_slope : float
+        ``tan(theta)`` of the wedge angle [-], for the column's normal force.
+    lateral_sticking_stiffness : float
+        ``k_y`` of all the side frame's wedges together [N/m].
     """
 
     n_wedges: int
@@ -93,6 +114,10 @@ class EquivalentWedge:
     smoothing_force: float
     velocity_scale: float
     lateral_stiffness: float = 0.0
+    column_friction: float = 0.0
+    column_friction_static: float = 0.0
+    wedge_slope: float = 1.0
+    lateral_sticking_stiffness: float = 1.0
 
     def __post_init__(self):
         for f in fields(self):
@@ -114,6 +139,11 @@ class EquivalentWedge:
             ("smoothing_force", self.smoothing_force >= 0, ">= 0 N"),
             ("velocity_scale", self.velocity_scale > 0, "> 0 m/s"),
             ("lateral_stiffness", self.lateral_stiffness >= 0, ">= 0 N/m"),
+            ("column_friction", self.column_friction >= 0, ">= 0"),
+            ("column_friction_static", self.column_friction_static >= self.column_friction,
+             f">= column_friction ({self.column_friction})"),
+            ("wedge_slope", self.wedge_slope > 0, "> 0"),
+            ("lateral_sticking_stiffness", self.lateral_sticking_stiffness > 0, "> 0 N/m"),
         )
         for name, ok, allowed in rules:
             if not ok:
@@ -127,7 +157,8 @@ class EquivalentWedge:
 
         Friction coefficients ``mu1 / (T -+ mu1)`` (dynamic and static column coefficients), sticking stiffness
         ``n (k_locked - k_s)`` with ``k_locked`` from :func:`wedge_parameters.locked_stiffness`, rounding
-        ``smoothing`` times the friction band at the preload.
+        ``smoothing`` times the friction band at the preload; lateral friction with the column coefficients and
+        ``k_y = n / (1 / k_t1 + 1 / k_t2)``, the faces' tangential stiffness in series (the wedge body rigid).
         """
         cc, ce = params.friction_coefficients(static=False)
         ccs, ces = params.friction_coefficients(static=True)
@@ -139,7 +170,11 @@ class EquivalentWedge:
                    friction_compression_static=ccs, friction_extension_static=ces,
                    sticking_stiffness=n * (locked_stiffness(params) - params.spring_stiffness),
                    smoothing_force=smoothing * band, velocity_scale=velocity_scale,
-                   lateral_stiffness=n * params.spring_shear_stiffness)
+                   lateral_stiffness=n * params.spring_shear_stiffness,
+                   column_friction=params.mu_column_dynamic, column_friction_static=params.mu_column_static,
+                   wedge_slope=math.tan(params.wedge_angle),
+                   lateral_sticking_stiffness=n / (1.0 / params.column_tangential_stiffness
+                                                   + 1.0 / params.slope_tangential_stiffness))
 
     @property
     def packed(self) -> np.ndarray:
@@ -149,10 +184,13 @@ class EquivalentWedge:
         p[I_CC], p[I_CE] = self.friction_compression, self.friction_extension
         p[I_CCS], p[I_CES] = self.friction_compression_static, self.friction_extension_static
         p[I_KB], p[I_EPS], p[I_VEPS] = self.sticking_stiffness, self.smoothing_force, self.velocity_scale
+        p[I_MU1], p[I_MU1S], p[I_TAN] = self.column_friction, self.column_friction_static, self.wedge_slope
+        p[I_KY] = self.lateral_sticking_stiffness
         return p
 
     def initial_state(self, z: float) -> tuple[float, float]:
-        """State ``(anchor, slip)`` of wedges at rest at ``z`` with no friction force."""
+        """State ``(anchor, slip)`` of wedges at rest at ``z`` with no friction force (likewise ``(anchor_y,
+        slip_y)`` at ``y``)."""
         return float(z), 0.0
 
 
@@ -265,6 +303,69 @@ def elastoplastic_update(z, anchor, slip, p):
 
 
 @njit(cache=True)
+def _column_normal(push, dpush, ff, dff, p):
+    """Column normal force of all the wedges ``N1 = (n P + F_f) / tan(theta)`` and dN1/dz (>= 0)."""
+    n1 = (push + ff) / p[I_TAN]
+    if n1 <= 0.0:
+        return 0.0, 0.0
+    return n1, (dpush + dff) / p[I_TAN]
+
+
+@njit(cache=True)
+def _lateral_ep(y, z, anchor_y, slip_y, anchor, slip, p):
+    """Elasto-plastic lateral friction: (F_y, dF_y/dy, dF_y/dz, trial, limit)."""
+    spring, dspring, push, dpush = _push(z, p)
+    ff, dff, trial_z, lo_z, hi_z = _friction_ep(z, anchor, slip, p)
+    n1, dn1 = _column_normal(push, dpush, ff, dff, p)
+    c = p[I_MU1] if abs(slip_y) > 0.5 else p[I_MU1S]
+    lim = c * n1
+    dlim = c * dn1
+    e = p[I_EPS]
+    de = 0.0
+    if 2.0 * e > lim:  # at most a quarter of the band 2 lim
+        e = 0.5 * lim
+        de = 0.5 * dlim
+    trial = -p[I_KY] * (y - anchor_y)
+    val, d_f, d_lo, d_hi, d_e = _smooth_clip(trial, -lim, lim, e)
+    return val, -p[I_KY] * d_f, (d_hi - d_lo) * dlim + d_e * de, trial, lim
+
+
+@njit(cache=True)
+def lateral_friction(y, z, anchor_y, slip_y, anchor, slip, p):
+    """Lateral friction of the column faces, elasto-plastic law: ``(F_y [N], dF_y/dy [N/m], dF_y/dz [N/m])``.
+
+    ``y`` [m]: the bolster's lateral displacement relative to the side frame; ``anchor_y, slip_y``: its state
+    (as the vertical one); ``z, anchor, slip``: the vertical stroke and state, which set the column's normal
+    force; ``p``: ``EquivalentWedge.packed``. ``F_y`` is the force of the side frame on the bolster along ``y``.
+    """
+    val, dy, dz, trial, lim = _lateral_ep(y, z, anchor_y, slip_y, anchor, slip, p)
+    return val, dy, dz
+
+
+@njit(cache=True)
+def lateral_update(y, z, anchor_y, slip_y, anchor, slip, p):
+    """Lateral state after a converged step that ended at ``(y, z)`` [m], from the states that step ran with:
+    returns ``(anchor_y, slip_y)`` (sharp clip, as :func:`elastoplastic_update`)."""
+    val, dy, dz, trial, lim = _lateral_ep(y, z, anchor_y, slip_y, anchor, slip, p)
+    if trial >= lim:
+        return y + lim / p[I_KY], 1.0
+    if trial <= -lim:
+        return y - lim / p[I_KY], -1.0
+    return anchor_y, 0.0
+
+
+@njit(cache=True)
+def regularised_lateral_friction(z, v, vy, p):
+    """Lateral friction of the regularised law: ``(F_y [N], dF_y/dz [N/m], dF_y/dvy [N s/m])``, with the column's
+    normal force from :func:`regularised_friction` at ``(z, v)`` and ``vy`` [m/s] the lateral rate."""
+    spring, dspring, push, dpush = _push(z, p)
+    ff, dff, dffv = regularised_friction(z, v, p)
+    n1, dn1 = _column_normal(push, dpush, ff, dff, p)
+    g = math.tanh(vy / p[I_VEPS])
+    return -p[I_MU1] * n1 * g, -p[I_MU1] * dn1 * g, -p[I_MU1] * n1 * (1.0 - g * g) / p[I_VEPS]
+
+
+@njit(cache=True)
 def regularised_friction(z, v, p):
     """Friction part ``F_f`` of :func:`regularised_force` alone, without the control springs' ``n F_s``:
     ``(F_f [N], dF_f/dz [N/m], dF_f/dv [N s/m])``, same arguments."""
@@ -324,6 +425,13 @@ def _friction_ep_numpy(z, anchor, slip, p):
     de = np.where(capped, 0.25 * (dhi - dlo), 0.0)
     kb = p[I_KB]
     f = -kb * (z - anchor)
+    val, d_f, d_lo, d_hi, d_e = _smooth_clip_numpy(f, lo, hi, e)
+    dval = -kb * d_f + d_lo * dlo + d_hi * dhi + d_e * de
+    return val, dval, f, lo, hi, spring, dspring
+
+
+def _smooth_clip_numpy(f, lo, hi, e):
+    """Numpy twin of ``_smooth_clip``: (value, d/df, d/dlo, d/dhi, d/de)."""
     with np.errstate(divide="ignore", invalid="ignore"):
         es = np.where(e > 0.0, e, 1.0)  # safe divisor; e == 0 rows take the sharp branches below
         a = f - lo + e
@@ -340,8 +448,7 @@ def _friction_ep_numpy(z, anchor, slip, p):
         d_hi = np.select([above, high_blend], [1.0, 1.0 - b / (2 * es)], 0.0)
         d_e = np.select([low_blend, high_blend],
                         [a / (2 * es) - (a / (2 * es)) ** 2, -b / (2 * es) + (b / (2 * es)) ** 2], 0.0)
-    dval = -kb * d_f + d_lo * dlo + d_hi * dhi + d_e * de
-    return val, dval, f, lo, hi, spring, dspring
+    return val, d_f, d_lo, d_hi, d_e
 
 
 def elastoplastic_force_numpy(z, v, anchor, slip, p):
@@ -364,6 +471,53 @@ def elastoplastic_update_numpy(z, anchor, slip, p):
     new_anchor = np.where(f >= hi, z + hi / p[I_KB], np.where(f <= lo, z + lo / p[I_KB], anchor))
     new_slip = np.where(f >= hi, 1.0, np.where(f <= lo, -1.0, 0.0))
     return new_anchor, new_slip
+
+
+def _column_normal_numpy(push, dpush, ff, dff, p):
+    n1 = (push + ff) / p[I_TAN]
+    pos = n1 > 0.0
+    return np.where(pos, n1, 0.0), np.where(pos, (dpush + dff) / p[I_TAN], 0.0)
+
+
+def _lateral_ep_numpy(y, z, anchor_y, slip_y, anchor, slip, p):
+    y, z, anchor_y, slip_y, anchor, slip = np.broadcast_arrays(*(np.asarray(a, float) for a in
+                                                                (y, z, anchor_y, slip_y, anchor, slip)))
+    ff, dff, _, _, _, _, _ = _friction_ep_numpy(z, anchor, slip, p)
+    _, _, push, dpush = _push_numpy(z, p)
+    n1, dn1 = _column_normal_numpy(push, dpush, ff, dff, p)
+    c = np.where(np.abs(slip_y) > 0.5, p[I_MU1], p[I_MU1S])
+    lim, dlim = c * n1, c * dn1
+    capped = 2.0 * p[I_EPS] > lim
+    e = np.where(capped, 0.5 * lim, p[I_EPS])
+    de = np.where(capped, 0.5 * dlim, 0.0)
+    trial = -p[I_KY] * (y - anchor_y)
+    val, d_f, d_lo, d_hi, d_e = _smooth_clip_numpy(trial, -lim, lim, e)
+    return val, -p[I_KY] * d_f, (d_hi - d_lo) * dlim + d_e * de, trial, lim
+
+
+def lateral_friction_numpy(y, z, anchor_y, slip_y, anchor, slip, p):
+    """Numpy twin of :func:`lateral_friction`."""
+    return _lateral_ep_numpy(y, z, anchor_y, slip_y, anchor, slip, p)[:3]
+
+
+def lateral_update_numpy(y, z, anchor_y, slip_y, anchor, slip, p):
+    """Numpy twin of :func:`lateral_update`."""
+    _, _, _, trial, lim = _lateral_ep_numpy(y, z, anchor_y, slip_y, anchor, slip, p)
+    y = np.broadcast_to(np.asarray(y, float), trial.shape)
+    anchor_y = np.broadcast_to(np.asarray(anchor_y, float), trial.shape)
+    new_anchor = np.where(trial >= lim, y + lim / p[I_KY], np.where(trial <= -lim, y - lim / p[I_KY], anchor_y))
+    return new_anchor, np.where(trial >= lim, 1.0, np.where(trial <= -lim, -1.0, 0.0))
+
+
+def regularised_lateral_friction_numpy(z, v, vy, p):
+    """Numpy twin of :func:`regularised_lateral_friction`."""
+    z, v, vy = np.broadcast_arrays(np.asarray(z, float), np.asarray(v, float), np.asarray(vy, float))
+    _, _, push, dpush = _push_numpy(z, p)
+    ff, dff, _ = regularised_friction_numpy(z, v, p)
+    n1, dn1 = _column_normal_numpy(push, dpush, ff, dff, p)
+    g = np.tanh(vy / p[I_VEPS])
+    mu = p[I_MU1]
+    return -mu * n1 * g, -mu * dn1 * g, -mu * n1 * (1.0 - g * g) / p[I_VEPS]
 
 
 def regularised_friction_numpy(z, v, p):

@@ -52,7 +52,7 @@ def test_static_wheel_loads_after_settling():
     wedges = w.wedge_forces()
     w.close()
     p = w.p
-    assert np.all(wedges[:, 4] == 0.0) and np.all(wedges[:, 0] > 1e-3)    # stuck, the bolsters held high
+    assert np.all(wedges["slip"] == 0.0) and np.all(wedges["stroke"] > 1e-3)    # stuck, the bolsters held high
     q0 = p.static_wheel_load
     assert np.max(np.abs(np.array(early) - q0)) > 0.05 * q0          # the perturbation was felt
     assert np.all(np.abs(o["wheel_Q"] - q0) < 0.01 * q0), o["wheel_Q"]

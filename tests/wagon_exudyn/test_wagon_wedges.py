@@ -1,7 +1,7 @@
-"""The detailed wagon's friction wedges: the stroke against an independent rigid-body computation, the force in
-a running model against the equivalent element's numpy twin replayed over the same stroke history, the force's
-application (virtual work), statics at rest and on cant, the parameter set, and save/restore of the stick-slip
-state."""
+"""The detailed wagon's friction wedges: the strokes against an independent rigid-body computation, the forces
+in a running model against the equivalent element's numpy twins replayed over the same stroke history, the
+forces' application (virtual work), statics at rest and on cant, the parameter set, the lateral friction's
+damping of the carbody's yaw, and save/restore of the stick-slip state."""
 import dataclasses
 import math
 
@@ -21,8 +21,9 @@ from .test_wagon import perturb, straight_track
 
 
 def strokes_numpy(w, q):
-    """Strokes (4,) [m] from the body coordinates ``q`` (node order) with scipy rotations: the bolster's material
-    point at the nest relative to the side frame's, along the side frame's z axis."""
+    """Strokes (4, 2) [m], vertical and lateral, from the body coordinates ``q`` (node order) with scipy
+    rotations: the bolster's material point at the nest relative to the side frame's, along the side frame's
+    z and y axes."""
     seat = w.p.spring_seat_height
     out = []
     for sfi, sf in enumerate(wf.SIDE_FRAMES):
@@ -32,7 +33,7 @@ def strokes_numpy(w, q):
         rot_s = Rotation.from_euler("XYZ", q[6 * sf + 3:6 * sf + 6])
         p_b = w._ref[bol] + q[6 * bol:6 * bol + 3] + rot_b.apply(point - w._ref[bol])
         p_s = w._ref[sf] + q[6 * sf:6 * sf + 3] + rot_s.apply(point - w._ref[sf])
-        out.append(rot_s.apply([0.0, 0.0, 1.0]) @ (p_b - p_s))
+        out.append([rot_s.apply([0.0, 0.0, 1.0]) @ (p_b - p_s), rot_s.apply([0.0, 1.0, 0.0]) @ (p_b - p_s)])
     return np.array(out)
 
 
@@ -44,13 +45,16 @@ def control_springs(z):
     return ws.n_wedges * np.maximum(0.0, preload - ws.spring_stiffness * np.asarray(z))
 
 
-def kicked_wagon(amplitude=2e-3):
+def kicked_wagon(amplitude=2e-3, lateral=0.0):
     """A wagon running at 60 km/h on straight track whose carbody starts ``amplitude`` m high and rolled by
-    ``amplitude`` rad: its wedges slide in extension, stick, slide in compression and stick again."""
+    ``amplitude`` rad (and ``lateral`` m to the left): its wedges slide in extension, stick, slide in
+    compression and stick again."""
     w = DetailedWagon(straight_track(), speed_kmh=60.0)
     w.initialize(0.0, 100.0, 0.0)
     perturb(w, wf.CARBODY, 2, amplitude)
     perturb(w, wf.CARBODY, 3, amplitude)
+    if lateral:
+        perturb(w, wf.CARBODY, 1, lateral)
     return w
 
 
@@ -64,6 +68,11 @@ def test_parameter_set_and_control_spring_preload():
     w = DetailedWagon(straight_track(), p)
     w._build(100.0, 0.0)
     assert np.array_equal(w._wedge_p, we.EquivalentWedge.from_parameters(wp, smoothing=0.005).packed)
+    # the column faces' lateral friction: mu1 0.35 / 0.40, both faces' 0.8 GN/m in series for each of 2 wedges
+    eq = w.wedge
+    assert (eq.column_friction, eq.column_friction_static) == (0.35, 0.40)
+    assert eq.lateral_sticking_stiffness == pytest.approx(0.8e9)
+    assert eq.wedge_slope == pytest.approx(math.tan(math.radians(36.3)))
     with pytest.raises(ModelError, match="wedge_set.*'nope'"):
         p.replace(wedge_set="nope")
     with pytest.raises(ModelError, match="wedge_law"):
@@ -87,7 +96,7 @@ def test_stroke_against_rigid_body_kinematics():
     for b in range(wf.N_BODIES):
         q[6 * b:6 * b + 3] = turn.apply(w._ref[b]) - w._ref[b]
         q[6 * b + 3:6 * b + 6] = turn.as_euler("XYZ")
-    z = np.array([wf.wedge_stroke(q, np.zeros(wf.N_COORD), w._ref, sfi, seat)[0] for sfi in range(4)])
+    z = np.array([wf.wedge_stroke(q, np.zeros(wf.N_COORD), w._ref, sfi, seat)[:4:2] for sfi in range(4)])
     assert np.max(np.abs(z)) < 1e-15
     bol, sf = wf.BOLSTERS[0], wf.SIDE_FRAMES[0]
     rolled = Rotation.from_euler("X", phi)
@@ -102,21 +111,22 @@ def test_stroke_against_rigid_body_kinematics():
     rng = np.random.default_rng(5)
     qp = rng.normal(0.0, 2e-3, wf.N_COORD)
     qtp = rng.normal(0.0, 1e-1, wf.N_COORD)
-    out = np.array([wf.wedge_stroke(qp, qtp, w._ref, sfi, seat)[:2] for sfi in range(4)])
+    out = np.array([wf.wedge_stroke(qp, qtp, w._ref, sfi, seat)[:4] for sfi in range(4)])
     z_ref = strokes_numpy(w, qp)
-    np.testing.assert_allclose(out[:, 0], z_ref, rtol=0, atol=1e-14)
-    assert np.max(np.abs(z_ref)) > 1e-3
-    # the rate is the time derivative of the stroke along the velocity
+    np.testing.assert_allclose(out[:, 0::2], z_ref, rtol=0, atol=1e-14)
+    assert np.min(np.max(np.abs(z_ref), axis=0)) > 1e-3
+    # the rates are the time derivatives of the strokes along the velocity
     h = 1e-7
     z_rate = (strokes_numpy(w, qp + h * qtp) - strokes_numpy(w, qp - h * qtp)) / (2 * h)
-    np.testing.assert_allclose(out[:, 1], z_rate, rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(out[:, 1::2], z_rate, rtol=1e-6, atol=1e-9)
     assert np.min(np.abs(z_rate)) > 1e-3
 
 
 def test_wedge_force_does_virtual_work_along_the_columns():
-    """The generalized forces of the wedges are those of the friction F along the side frame's z axis at the
-    point: f . dq = F e . (dp_bolster - dp_side_frame) for every coordinate (points and axis from scipy)."""
-    w = kicked_wagon()
+    """The generalized forces of the wedges are those of the friction F along the side frame's z axis and F_y
+    along its y axis at the point: f . dq = (F e + F_y e_y) . (dp_bolster - dp_side_frame) for every coordinate
+    (points and axes from scipy)."""
+    w = kicked_wagon(lateral=2e-3)
     try:
         w.do_step(0.004)
         q, qt = w._body_state()
@@ -126,21 +136,22 @@ def test_wedge_force_does_virtual_work_along_the_columns():
         n = wf.N_COORD
         f, f0, wheels, work = np.zeros(n), np.zeros(n), np.zeros((8, 12)), np.zeros((8, 10))
         wf.generalized_forces(q, qt, w.time, *args, f, wheels, work)
-        friction = w._wedge_out[:, 2].copy()
-        assert np.min(np.abs(friction)) > 1e3
+        friction, lateral = w._wedge_out[:, 2].copy(), w._wedge_out[:, 5].copy()
+        assert np.min(np.abs(friction)) > 1e3 and np.min(np.abs(lateral)) > 1e3
         # the same state with the wedges stuck at their strokes: no friction
         idx = next(i for i, a in enumerate(args) if a is w._wedge_state)
-        free = np.column_stack([w._wedge_out[:, 0], np.zeros(4)])
+        free = np.column_stack([w._wedge_out[:, 0], np.zeros(4), w._wedge_out[:, 3], np.zeros(4)])
         args[idx] = free
         wf.generalized_forces(q, qt, w.time, *args, f0, wheels, work)
-        assert np.max(np.abs(w._wedge_out[:, 2])) == 0.0
+        assert np.max(np.abs(w._wedge_out[:, [2, 5]])) == 0.0
         df = f - f0
         seat = w.p.spring_seat_height
         expected = np.zeros(n)
         for sfi, sf in enumerate(wf.SIDE_FRAMES):
             bol = wf.BOLSTERS[sfi // 2]
             point = np.array([w._ref[sf, 0], w._ref[sf, 1], seat])
-            e = Rotation.from_euler("XYZ", q[6 * sf + 3:6 * sf + 6]).apply([0.0, 0.0, 1.0])
+            rot_s = Rotation.from_euler("XYZ", q[6 * sf + 3:6 * sf + 6])
+            force = friction[sfi] * rot_s.apply([0.0, 0.0, 1.0]) + lateral[sfi] * rot_s.apply([0.0, 1.0, 0.0])
             for body, sign in ((bol, 1.0), (sf, -1.0)):
                 for c in range(6):
                     def p_at(dq):
@@ -148,45 +159,62 @@ def test_wedge_force_does_virtual_work_along_the_columns():
                         qq[c] += dq
                         return qq[:3] + Rotation.from_euler("XYZ", qq[3:]).apply(point - w._ref[body])
                     dp = (p_at(1e-6) - p_at(-1e-6)) / 2e-6
-                    expected[6 * body + c] += sign * friction[sfi] * (e @ dp)
+                    expected[6 * body + c] += sign * (force @ dp)
         np.testing.assert_allclose(df, expected, rtol=0, atol=1e-6 * np.max(np.abs(friction)))
         assert np.count_nonzero(np.abs(expected) > 10.0) >= 20
     finally:
         w.close()
 
 
+def replay(z, y, p, lag=1):
+    """Vertical and lateral friction [N] along stroke histories z, y (k,) [m] from wedges stuck at rest at the
+    first sample: sample k with the states advanced over samples 0 .. k-lag (numpy twins of the element)."""
+    states = [(z[0], 0.0, y[0], 0.0)]                 # states[j]: advanced over samples 0 .. j-1
+    for zk, yk in zip(z, y):
+        st = states[-1]
+        states.append((*we.elastoplastic_update_numpy(zk, st[0], st[1], p),
+                       *we.lateral_update_numpy(yk, zk, st[2], st[3], st[0], st[1], p)))
+    fz, fy = [], []
+    for k, (zk, yk) in enumerate(zip(z, y)):
+        st = states[max(0, k + 1 - lag)]
+        fz.append(we.elastoplastic_friction_numpy(zk, 0.0, st[0], st[1], p)[0])
+        fy.append(we.lateral_friction_numpy(yk, zk, st[2], st[3], st[0], st[1], p)[0])
+    return np.array(fz, float), np.array(fy, float)
+
+
 def test_running_wedge_force_equals_the_kernel_over_the_stroke_history():
-    """100 solver steps of the kicked wagon: the friction each step converged with equals the numpy twin of the
-    equivalent element replayed over the strokes (computed here from the body states) from wedges stuck at
-    rest, minus the control springs; the history slides both ways and sticks. A replay whose state lags one
-    step more is kilonewtons off: the check sees when the state advances."""
-    w = kicked_wagon()
+    """100 solver steps of the kicked wagon: the friction each step converged with, vertical and lateral, equals
+    the equivalent element's numpy twins replayed over the strokes (computed here from the body states) from
+    wedges stuck at rest; for the vertical the total force's history (elastoplastic_history_numpy) less the
+    control springs. The history slides both ways and sticks. A replay whose state lags one step more is
+    kilonewtons off: the check sees when the state advances."""
+    w = kicked_wagon(lateral=2e-3)
     try:
         p = w._wedge_p
-        z = [strokes_numpy(w, w._body_state()[0])]
-        got, slips = [], []
+        strokes = [strokes_numpy(w, w._body_state()[0])]
+        got = []
         for _ in range(100):
             w.do_step(w.step_size)
             out = w.wedge_forces()
-            z.append(strokes_numpy(w, w._body_state()[0]))
-            np.testing.assert_allclose(out[:, 0], z[-1], rtol=0, atol=1e-14)
-            got.append(out[:, 2])
-            slips.append(out[:, 4])
+            strokes.append(strokes_numpy(w, w._body_state()[0]))
+            np.testing.assert_allclose(out["stroke"], strokes[-1][:, 0], rtol=0, atol=1e-14)
+            np.testing.assert_allclose(out["lateral_stroke"], strokes[-1][:, 1], rtol=0, atol=1e-14)
+            got.append([out["friction"], out["lateral_friction"], out["slip"], out["lateral_slip"]])
     finally:
         w.close()
-    z, got, slips = np.array(z), np.array(got), np.array(slips)
-    assert set(np.unique(slips)) == {-1.0, 0.0, 1.0}
+    strokes, got = np.array(strokes), np.array(got)          # (101, 4, 2), (100, 4 quantities, 4 side frames)
+    assert set(np.unique(got[:, 2])) == {-1.0, 0.0, 1.0} and set(np.unique(got[:, 3])) == {-1.0, 0.0, 1.0}
     for sfi in range(4):
-        # step k ran with the state advanced over the strokes up to its start, z_0 .. z_(k-1)
-        replay = we.elastoplastic_history_numpy(z[:, sfi], p, z[0, sfi], 0.0) - control_springs(z[:, sfi])
-        np.testing.assert_allclose(got[:, sfi], replay[1:], rtol=0, atol=1e-5)
-        # the same with the state advanced up to z_(k-2) only
-        states = [(z[0, sfi], 0.0)]
-        for zk in z[:-1, sfi]:
-            states.append(we.elastoplastic_update_numpy(zk, *states[-1], p))
-        lagged = [we.elastoplastic_force_numpy(z[k, sfi], 0.0, *states[k - 1], p)[0] for k in range(1, len(z))]
-        assert np.max(np.abs(got[:, sfi] - (np.array(lagged) - control_springs(z[1:, sfi])))) > 1e3
-    assert np.ptp(got) > 2e4
+        z, y = strokes[:, sfi, 0], strokes[:, sfi, 1]
+        total = we.elastoplastic_history_numpy(z, p, z[0], 0.0) - control_springs(z)
+        fz, fy = replay(z, y, p)
+        np.testing.assert_allclose(got[:, 0, sfi], total[1:], rtol=0, atol=1e-5)
+        np.testing.assert_allclose(got[:, 0, sfi], fz[1:], rtol=0, atol=1e-5)
+        np.testing.assert_allclose(got[:, 1, sfi], fy[1:], rtol=0, atol=1e-5)
+        # the state advanced over samples 0 .. k-2 only
+        lag_z, lag_y = replay(z, y, p, lag=2)
+        assert np.max(np.abs(got[:, 0, sfi] - lag_z[1:])) > 1e3 and np.max(np.abs(got[:, 1, sfi] - lag_y[1:])) > 1e3
+    assert np.ptp(got[:, 0]) > 2e4 and np.ptp(got[:, 1]) > 2e4
 
 
 def test_wagon_at_rest_keeps_its_wedges_stuck():
@@ -198,9 +226,10 @@ def test_wagon_at_rest_keeps_its_wedges_stuck():
         for _ in range(20):
             w.do_step(0.05)
             wd = w.wedge_forces()
-            assert np.all(wd[:, 4] == 0.0)
-            assert np.max(np.abs(wd[:, 0])) < 1e-6
-            assert np.max(np.abs(wd[:, 2])) < 0.01 * w.p.secondary_static_load
+            assert np.all(wd["slip"] == 0.0) and np.all(wd["lateral_slip"] == 0.0)
+            assert np.max(np.abs(wd["stroke"])) < 1e-6 and np.max(np.abs(wd["lateral_stroke"])) < 1e-6
+            assert np.max(np.abs(wd["friction"])) < 0.01 * w.p.secondary_static_load
+            assert np.max(np.abs(wd["lateral_friction"])) < 0.01 * w.p.secondary_static_load
         o = w.outputs()
         assert np.all(np.abs(o["wheel_Q"] / w.p.static_wheel_load - 1.0) < 1e-3)
     finally:
@@ -208,18 +237,22 @@ def test_wagon_at_rest_keeps_its_wedges_stuck():
 
 
 def test_regularised_law_runs_without_state():
-    """The regularised law: friction from the stroke rate alone, the state untouched, the kernel's value."""
+    """The regularised law: friction from the strokes' rates, the state untouched, the kernels' values."""
     w = DetailedWagon(straight_track(), freight_wagon().replace(wedge_law="regularised"), speed_kmh=60.0)
     w.initialize(0.0, 100.0, 0.0)
     perturb(w, wf.CARBODY, 2, 2e-3)
+    perturb(w, wf.CARBODY, 1, 2e-3)
     try:
         state0 = w._wedge_state.copy()
         w.do_step(0.005)
         wd = w.wedge_forces()
         assert np.array_equal(w._wedge_state, state0)
-        ref = np.array([we.regularised_friction_numpy(z, v, w._wedge_p)[0] for z, v in wd[:, :2]])
-        np.testing.assert_allclose(wd[:, 2], ref, rtol=1e-12, atol=1e-9)
-        assert np.min(np.abs(wd[:, 2])) > 1e3
+        p = w._wedge_p
+        np.testing.assert_allclose(wd["friction"], we.regularised_friction_numpy(wd["stroke"], wd["rate"], p)[0],
+                                   rtol=1e-12, atol=1e-9)
+        ref = we.regularised_lateral_friction_numpy(wd["stroke"], wd["rate"], wd["lateral_rate"], p)[0]
+        np.testing.assert_allclose(wd["lateral_friction"], ref, rtol=1e-12, atol=1e-9)
+        assert np.min(np.abs(wd["friction"])) > 1e3 and np.min(np.abs(wd["lateral_friction"])) > 1e2
     finally:
         w.close()
 
@@ -234,24 +267,63 @@ def test_save_restore_carries_the_stick_slip_state():
         w.do_step(0.003)
         saved = w.get_state()
         at_save = w.wedge_forces()
-        assert np.all(at_save[:, 4] == -1.0)                 # sliding in extension
+        assert np.all(at_save["slip"] == -1.0)                 # sliding in extension
 
         def run():
-            return np.array([(w.do_step(w.step_size), w.wedge_forces())[1] for _ in range(40)])
+            out = []
+            for _ in range(40):
+                w.do_step(w.step_size)
+                wd = w.wedge_forces()
+                out.append([wd["stroke"], wd["slip"], wd["friction"]])
+            return np.array(out)
         a = run()
         after = w._wedge_state.copy()
         w.set_state(saved)
         assert np.array_equal(w._wedge_state, saved[8])
-        assert np.array_equal(w.wedge_forces(), at_save)
+        restored = w.wedge_forces()
+        assert all(np.array_equal(restored[k], at_save[k]) for k in at_save)
         b = run()
-        np.testing.assert_array_equal(a[:, :, 4], b[:, :, 4])
-        np.testing.assert_allclose(a[:, :, 0], b[:, :, 0], rtol=0, atol=1e-2 * np.ptp(a[:, :, 0]))
-        assert set(np.unique(a[:, :, 4])) == {-1.0, 0.0}
+        np.testing.assert_array_equal(a[:, 1], b[:, 1])
+        np.testing.assert_allclose(a[:, 0], b[:, 0], rtol=0, atol=1e-2 * np.ptp(a[:, 0]))
+        assert set(np.unique(a[:, 1])) == {-1.0, 0.0}
         # without the wedge state: the wedges' anchors of the later time
         broken = list(saved)
         broken[8] = after
         w.set_state(tuple(broken))
         c = run()
-        assert np.max(np.abs(c[:, :, 2] - a[:, :, 2])) > 1e3
+        assert np.max(np.abs(c[:, 2] - a[:, 2])) > 1e3
     finally:
         w.close()
+
+
+def carbody_yaw_amplitudes(column_friction: bool, speed_kmh=50.0, seconds=6):
+    """Carbody yaw amplitude [rad] in each second after a 2 mrad kick, on straight track at ``speed_kmh``."""
+    w = DetailedWagon(straight_track(length=3000.0, limit=40.0), speed_kmh=speed_kmh)
+    w.initialize(0.0, 50.0, 0.0)
+    if not column_friction:
+        w._wedge_p[[we.I_MU1, we.I_MU1S]] = 0.0
+    perturb(w, wf.CARBODY, 5, 2e-3)
+    amps = []
+    try:
+        for _ in range(seconds):
+            yaw = []
+            for _ in range(50):
+                w.do_step(0.02)
+                yaw.append(w._body_state()[0][5])
+            amps.append(np.ptp(yaw) / 2)
+    finally:
+        w.close()
+    return np.array(amps)
+
+
+@pytest.mark.slow
+def test_lateral_column_friction_damps_the_carbody_yaw():
+    """At 50 km/h on straight track the carbody's yaw after a 2 mrad kick (body hunting, about 1 Hz, the
+    bolsters swinging laterally on the spring nests) falls below half the kick within a second with the column
+    faces' lateral friction and stays there (a stick-slip oscillation of about 0.6 mrad remains); with the wedges
+    stuck vertically and no lateral friction it grows (the bolsters' roll locked, nothing else damps their
+    lateral swing)."""
+    with_friction = carbody_yaw_amplitudes(True)
+    without = carbody_yaw_amplitudes(False)
+    assert np.all(with_friction < 0.5 * 2e-3) and with_friction[-1] < with_friction[0]
+    assert np.all(np.diff(without) > 0.0) and without[-1] > 1.1 * without[0]

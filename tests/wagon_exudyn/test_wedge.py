@@ -394,6 +394,48 @@ def test_friction_kernels_are_the_force_without_the_control_springs():
         assert np.ptp(got[0]) > 1e3            # the friction is not zero
 
 
+def test_lateral_kernels_against_numpy_twins_statics_and_differences():
+    """Lateral friction of the column faces: numba kernels equal their numpy twins; the limit is mu1 N1 with the
+    column force N1 = (n P + F_f) / T of the statics, so with the wedges sliding down the column it equals the
+    vertical friction c_c n P; the derivatives match central differences."""
+    rng = np.random.default_rng(3)
+    z, v, anchor, slip = _random_states(rng, 3000)
+    y = rng.uniform(-0.02, 0.02, z.size)
+    band = 2 * 0.4 * 2 * DEFAULT.spring_preload / T / EQ.lateral_sticking_stiffness
+    anchor_y = y + rng.uniform(-1.5 * band, 1.5 * band, z.size)
+    slip_y = rng.choice([-1.0, 0.0, 1.0], z.size)
+    args = (y, z, anchor_y, slip_y, anchor, slip)
+    got = np.array([we.lateral_friction(*a, PK) for a in zip(*args)]).T
+    for g, r, sc in zip(got, we.lateral_friction_numpy(*args, PK), (1e5, 1e9, 1e9)):
+        np.testing.assert_allclose(g, r, rtol=1e-12, atol=1e-12 * sc)
+    got_u = np.array([we.lateral_update(*a, PK) for a in zip(*args)]).T
+    ref_u = we.lateral_update_numpy(*args, PK)
+    np.testing.assert_allclose(got_u[0], ref_u[0], rtol=1e-12, atol=1e-15)
+    np.testing.assert_array_equal(got_u[1], ref_u[1])
+    vy = rng.uniform(-0.05, 0.05, z.size)
+    got_r = np.array([we.regularised_lateral_friction(a, b, c, PK) for a, b, c in zip(z, v, vy)]).T
+    for g, r, sc in zip(got_r, we.regularised_lateral_friction_numpy(z, v, vy, PK), (1e5, 1e9, 1e9)):
+        np.testing.assert_allclose(g, r, rtol=1e-12, atol=1e-12 * sc)
+    assert {-1.0, 0.0, 1.0} <= set(np.unique(ref_u[1])) and np.ptp(got[0]) > 1e4
+    # statics: vertically stuck without friction, far beyond the lateral stick range
+    zk = -0.01
+    nP = DEFAULT.n_wedges * (DEFAULT.spring_preload - DEFAULT.spring_stiffness * zk - DEFAULT.wedge_mass * DEFAULT.gravity)
+    assert we.lateral_friction(-1.0, zk, 0.0, 0.0, zk, 0.0, PK)[0] == pytest.approx(0.40 * nP / T, rel=1e-12)
+    assert we.lateral_friction(1.0, zk, 0.0, 1.0, zk, 0.0, PK)[0] == pytest.approx(-0.35 * nP / T, rel=1e-12)
+    # sliding down the column (compression, far past the limit): N1 = n P (1 + c_c) / T, mu1 N1 = c_c n P
+    sliding = we.lateral_friction(-1.0, zk, 0.0, 1.0, zk + 1.0, 1.0, PK)[0]
+    assert sliding == pytest.approx(EQ.friction_compression * nP, rel=1e-12)
+    # derivatives (C1 law): central differences away from the kinks of the spring and the clip
+    hz = 1e-10
+    for a in list(zip(*args))[:600]:
+        f, dy, dz = we.lateral_friction(*a, PK)
+        fy = (we.lateral_friction(a[0] + hz, *a[1:], PK)[0] - we.lateral_friction(a[0] - hz, *a[1:], PK)[0]) / (2 * hz)
+        fz = (we.lateral_friction(a[0], a[1] + hz, *a[2:], PK)[0]
+              - we.lateral_friction(a[0], a[1] - hz, *a[2:], PK)[0]) / (2 * hz)
+        assert fy == pytest.approx(dy, rel=1e-4, abs=2e-5 * EQ.lateral_sticking_stiffness)
+        assert fz == pytest.approx(dz, rel=1e-4, abs=2e-5 * EQ.sticking_stiffness)
+
+
 def test_kernel_derivatives_equal_finite_differences():
     rng = np.random.default_rng(7)
     z, v, anchor, slip = _random_states(rng, 3000)
