@@ -164,8 +164,9 @@ def quiet_settings(step_size: float) -> "exu.SimulationSettings":
     return ss
 
 
-def set_coordinates(mbs, q, qt, ae=None):
-    """Set the system's coordinates, velocities (and algebraic coordinates) while a solve is paused.
+def set_coordinates(mbs, q, qt, ae=None, qtt=None):
+    """Set the system's coordinates, velocities (and algebraic coordinates, accelerations) while a solve is
+    paused.
 
     Both the current and the start-of-step configurations are set: the paused solver takes the next step
     from its start-of-step state (measured on Exudyn 1.13: setting only the current configuration, a restored
@@ -176,6 +177,8 @@ def set_coordinates(mbs, q, qt, ae=None):
         sd.SetODE2Coordinates_t(qt, conf)
         if ae is not None:
             sd.SetAECoordinates(ae, conf)
+        if qtt is not None:
+            sd.SetODE2Coordinates_tt(qtt, conf)
 
 
 class CoroutineSolver:

@@ -25,9 +25,22 @@ settles within milliseconds (as in Wickens' and Klingel's wheelset models), so e
 where its creep forces' moment about the axle vanishes (secant steps from ``V_x / r0``, V_x its forward
 speed), and that moment is not applied; the axle boxes still sit on the wheelsets by revolute joints.
 
-Friction. Each side's wedge pair is the regularised Coulomb element of :mod:`wagon_exudyn.wedge_element`
-(friction proportional to the control-spring force, coefficient depending on the direction of motion),
-acting vertically between bolster end and side frame. The side bearers (:mod:`wagon_exudyn.side_bearer`)
+Friction wedges. Each side frame's wedge pair is the equivalent element of :mod:`wagon_exudyn.wedge_equivalent`
+(friction proportional to the control springs' push, larger in compression than in extension; elasto-plastic
+stick-slip by default, or regularised), its friction part alone (``*_friction`` kernels): the control springs
+stand in the secondary nest, whose Exudyn spring-damper already carries their stiffness and preload (along the
+side frame's axes, turning with it on cant, with their shear stiffness). Its stroke ``z`` (:func:`wedge_stroke`)
+is the displacement of the bolster's material point at the nest relative to the side frame's, along the side
+frame's z axis (the columns the wedges slide on), zero in the reference configuration; the friction acts
+along that axis at that point. The same point's displacement along the side frame's y axis is the lateral
+stroke, against which the column faces' lateral friction acts (``lateral_*`` kernels): the lateral damping of
+the secondary suspension; without it the carbody's yaw (body hunting, about 1 Hz) grows from 40 km/h on
+straight track once the stuck wedges lock the bolsters' roll. Exact rigid kinematics: a bogie rolled bodily on
+cant has no stroke (a stroke linearised in the roll, from the bodies' centre heights, reads 1.06 mm at 160 mm
+cant, six times the wedges' 0.17 mm stick range from limit to limit). The stick-slip state ``wedge_state``
+(4, 4) = (anchor [m], slip, lateral anchor [m], lateral slip) is frozen here; :func:`wedge_update` advances it
+once per converged step. ``wedge_out`` (4, 6) receives stroke [m], its rate [m/s], the friction force on the
+bolster [N], and the same three laterally, of each side frame. The side bearers (:mod:`wagon_exudyn.side_bearer`)
 push between bolster and carbody and go solid, which bounds the carbody's roll. The bogie's yaw friction
 (side bearers and centre bowl) is a regularised Coulomb torque between carbody and bolster.
 """
@@ -41,7 +54,8 @@ import numpy as np
 from ltd_core.track_interp import interp_linear, point_and_tangent
 from wagon_exudyn.contact_kernel import N_OUT, contact_forces
 from wagon_exudyn.side_bearer import side_bearer_force
-from wagon_exudyn.wedge_element import wedge_force
+from wagon_exudyn.wedge_equivalent import (elastoplastic_friction, elastoplastic_update, lateral_friction,
+                                           lateral_update, regularised_friction, regularised_lateral_friction)
 
 # Bodies, in node order.
 CARBODY = 0
@@ -52,8 +66,9 @@ AXLE_BOXES = tuple(range(11, 19))       # axle 1 right, axle 1 left, axle 2 righ
 N_BODIES = 19
 N_COORD = 6 * N_BODIES
 
-#: Layout of the ``fric`` parameter array.
-FRIC = ("wedge_k", "wedge_p0", "mu_load", "mu_unload", "v_reg", "nest_y", "yaw_torque", "yaw_rate")
+#: Layout of the ``fric`` parameter array (wedge_law: code of parameters.WEDGE_LAWS; seat_height [m]: height of
+#: the wedges' point of action, the nest's; the wedge element's own parameters are ``EquivalentWedge.packed``).
+FRIC = ("wedge_law", "seat_height", "yaw_torque", "yaw_rate")
 #: Layout of the ``bearers`` parameter array (side bearers, :mod:`wagon_exudyn.side_bearer`).
 BEARERS = ("k", "preload", "travel", "k_stop", "half_spacing", "plate_height")
 #: Layout of the ``misc`` parameter array.
@@ -98,13 +113,101 @@ def _gmat(ax, ay):
 
 
 @numba.njit(cache=True, inline="always")
-def _add_moment(f, b, ang, mx, my, mz):
-    """Add a moment (mx, my, mz) (frame axes) on body b to the generalized forces of its angles: G^T m."""
+def _add_moment_xyz(f, b, ang, mx, my, mz):
+    """Add a moment (mx, my, mz) (frame axes) on body b to the generalized forces of its angles: G^T m
+    (:func:`_gmat`), without temporary arrays."""
     cx, sx, cy, sy = math.cos(ang[b, 0]), math.sin(ang[b, 0]), math.cos(ang[b, 1]), math.sin(ang[b, 1])
-    # G = [e_x, Rx e_y, Rx Ry e_z] (see _gmat)
     f[6 * b + 3] += mx
     f[6 * b + 4] += cx * my + sx * mz
     f[6 * b + 5] += sy * mx - sx * cy * my + cx * cy * mz
+
+
+@numba.njit(cache=True, inline="always")
+def _add_force_pair(f, ang, b1, w1, b2, w2, fx, fy, fz):
+    """Add the force (fx, fy, fz) (frame axes) on body b1 at lever arm w1 from its centre, and its opposite on
+    body b2 at lever arm w2, with their moments."""
+    f[6 * b1 + 0] += fx
+    f[6 * b1 + 1] += fy
+    f[6 * b1 + 2] += fz
+    f[6 * b2 + 0] -= fx
+    f[6 * b2 + 1] -= fy
+    f[6 * b2 + 2] -= fz
+    _add_moment_xyz(f, b1, ang, w1[1] * fz - w1[2] * fy, w1[2] * fx - w1[0] * fz, w1[0] * fy - w1[1] * fx)
+    _add_moment_xyz(f, b2, ang, -(w2[1] * fz - w2[2] * fy), -(w2[2] * fx - w2[0] * fz), -(w2[0] * fy - w2[1] * fx))
+
+
+@numba.njit(cache=True, inline="always")
+def _rotate(ax, ay, az, x, y, z):
+    """Rx(ax) Ry(ay) Rz(az) (x, y, z), as :func:`_rxyz` without a temporary matrix."""
+    cx, sx, cy, sy, cz, sz = math.cos(ax), math.sin(ax), math.cos(ay), math.sin(ay), math.cos(az), math.sin(az)
+    return (cy * cz * x - cy * sz * y + sy * z,
+            (sx * sy * cz + cx * sz) * x + (-sx * sy * sz + cx * cz) * y - sx * cy * z,
+            (-cx * sy * cz + sx * sz) * x + (cx * sy * sz + sx * cz) * y + cx * cy * z)
+
+
+@numba.njit(cache=True, inline="always")
+def _omega(q, qt, b):
+    """Angular velocity (frame axes) of body b from its Rxyz angle rates: G d(angles)/dt (:func:`_gmat`)."""
+    cx, sx, cy, sy = math.cos(q[6 * b + 3]), math.sin(q[6 * b + 3]), math.cos(q[6 * b + 4]), math.sin(q[6 * b + 4])
+    a0, a1, a2 = qt[6 * b + 3], qt[6 * b + 4], qt[6 * b + 5]
+    return a0 + sy * a2, cx * a1 - sx * cy * a2, sx * a1 + cx * cy * a2
+
+
+@numba.njit(cache=True)
+def wedge_stroke(q, qt, ref, sfi, seat_height):
+    """Stroke of side frame ``sfi``'s wedges (0..3, SIDE_FRAMES order) between bolster end and side frame.
+
+    Returns ``(z [m], v [m/s], y [m], vy [m/s], e, ey, wb, ws)``, the last four 3-tuples: the displacement of
+    the bolster's material point at the nest (reference point ``(x, y)`` of the side frame at ``seat_height``)
+    relative to the side frame's, along the side frame's z axis ``e`` (up positive; zero in the reference
+    configuration) and its rate, the same along its y axis ``ey``, and the point's lever arms from the
+    bolster's and the side frame's centres (frame axes).
+    """
+    sfb = SIDE_FRAMES[sfi]
+    bb = BOLSTERS[sfi // 2]
+    wb = _rotate(q[6 * bb + 3], q[6 * bb + 4], q[6 * bb + 5], ref[sfb, 0] - ref[bb, 0], ref[sfb, 1] - ref[bb, 1],
+                 seat_height - ref[bb, 2])
+    hs = seat_height - ref[sfb, 2]
+    ax, ay = q[6 * sfb + 3], q[6 * sfb + 4]
+    e = _rotate(ax, ay, q[6 * sfb + 5], 0.0, 0.0, 1.0)
+    ey = _rotate(ax, ay, q[6 * sfb + 5], 0.0, 1.0, 0.0)
+    ws = (hs * e[0], hs * e[1], hs * e[2])
+    omb = _omega(q, qt, bb)
+    oms = _omega(q, qt, sfb)
+    z = v = y = vy = 0.0
+    for j in range(3):
+        k, m = (j + 1) % 3, (j + 2) % 3
+        d = ref[bb, j] + q[6 * bb + j] + wb[j] - ref[sfb, j] - q[6 * sfb + j] - ws[j]
+        # relative velocity of the two material points, and de/dt = omega_s x e (likewise ey)
+        vd = (qt[6 * bb + j] + omb[k] * wb[m] - omb[m] * wb[k]) - (qt[6 * sfb + j] + oms[k] * ws[m] - oms[m] * ws[k])
+        z += e[j] * d
+        v += e[j] * vd + (oms[k] * e[m] - oms[m] * e[k]) * d
+        y += ey[j] * d
+        vy += ey[j] * vd + (oms[k] * ey[m] - oms[m] * ey[k]) * d
+    return z, v, y, vy, e, ey, wb, ws
+
+
+@numba.njit(cache=True)
+def wedge_update(q, qt, ref, fric, wedge, wedge_state):
+    """Advance the stick-slip state ``wedge_state`` (4, 4) in place after a converged step that ended at
+    ``q, qt`` (:func:`wagon_exudyn.wedge_equivalent.elastoplastic_update` and ``lateral_update``, both from the
+    states the step ran with; nothing for the regularised law)."""
+    if fric[0] != 0.0:
+        return
+    for sfi in range(4):
+        z, v, y, vy, e, ey, wb, ws = wedge_stroke(q, qt, ref, sfi, fric[1])
+        st = wedge_state[sfi]
+        ay, sy = lateral_update(y, z, st[2], st[3], st[0], st[1], wedge)
+        st[0], st[1] = elastoplastic_update(z, st[0], st[1], wedge)
+        st[2], st[3] = ay, sy
+
+
+@numba.njit(cache=True)
+def wedge_rest(q, qt, ref, fric, wedge_state):
+    """Wedges stuck without friction force at ``q``: anchors at the strokes, slip 0 (``wedge_state`` in place)."""
+    for sfi in range(4):
+        z, v, y, vy, e, ey, wb, ws = wedge_stroke(q, qt, ref, sfi, fric[1])
+        wedge_state[sfi, 0], wedge_state[sfi, 1], wedge_state[sfi, 2], wedge_state[sfi, 3] = z, 0.0, y, 0.0
 
 
 @numba.njit(cache=True)
@@ -158,12 +261,14 @@ def track_under(px, py, s_f, ds, x, y, tx, ty):
 
 @numba.njit(cache=True)
 def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, cant,
-                       values, slopes, y0, dy, side, cparams, fric, bearers, misc, loads_t0, loads, f, wheels, work):
+                       values, slopes, y0, dy, side, cparams, fric, wedge, wedge_state, wedge_out, bearers, misc,
+                       loads_t0, loads, f, wheels, work):
     """Generalized forces ``f`` (N_COORD,) of the generic element and the wheel outputs ``wheels`` (8, N_OUT).
 
     ``q, qt``: node coordinates (displacements from ``ref`` (19, 3) and Rxyz angles) and their rates. ``work``
     (8, N_WORK) is scratch for the contact state (and the spins of the last solve). Track arrays as
-    :class:`ltd_core.track.TrackTables`.
+    :class:`ltd_core.track.TrackTables`. ``wedge``: ``EquivalentWedge.packed``; ``wedge_state`` (4, 4) read only;
+    ``wedge_out`` (4, 6) written (module doc).
     """
     nb = ref.shape[0]
     for i in range(f.shape[0]):
@@ -292,7 +397,7 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
         ex, ey = a[0, 1], a[1, 1]                    # axle direction in the frame
         # gyroscopic moment of the spin in the turning frame: -Omega e_z x (Iyy spin e_axle)
         iy = inertia[b, 1] * axle[w, 3]
-        _add_moment(f, b, ang, om * iy * ey, -om * iy * ex, 0.0)
+        _add_moment_xyz(f, b, ang, om * iy * ey, -om * iy * ex, 0.0)
     for w in range(nws):
         b = WHEELSETS[w]
         psi, phi = rot[w, 0], rot[w, 1]
@@ -319,20 +424,25 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
                 f[6 * b + 1] += gy
                 f[6 * b + 2] += vz
             else:
-                _add_moment(f, b, ang, gx, gy, vz)
+                _add_moment_xyz(f, b, ang, gx, gy, vz)
 
-    # --- friction wedges: vertical, between bolster end and side frame ------------------------------------
-    kc, p0, mul, muu, vreg, yn = fric[0], fric[1], fric[2], fric[3], fric[4], fric[5]
+    # --- friction wedges: between bolster end and side frame, along the side frame's columns ---------------
+    law, seat = fric[0], fric[1]
     for sfi in range(4):
         sfb = SIDE_FRAMES[sfi]
         bb = BOLSTERS[sfi // 2]
-        y_side = -yn if sfi % 2 == 0 else yn
-        dz = (q[6 * bb + 2] + ang[bb, 0] * y_side) - q[6 * sfb + 2]
-        vz = (vel[bb, 2] + angt[bb, 0] * y_side) - vel[sfb, 2]
-        fw = wedge_force(dz, vz, kc, p0, mul, muu, vreg)
-        f[6 * bb + 2] += fw
-        f[6 * bb + 3] += y_side * fw
-        f[6 * sfb + 2] -= fw
+        z, vz, y, vy, e, ey, wb, ws = wedge_stroke(q, qt, ref, sfi, seat)
+        st = wedge_state[sfi]
+        if law == 0.0:
+            fw, _, _ = elastoplastic_friction(z, vz, st[0], st[1], wedge)
+            fl, _, _ = lateral_friction(y, z, st[2], st[3], st[0], st[1], wedge)
+        else:
+            fw, _, _ = regularised_friction(z, vz, wedge)
+            fl, _, _ = regularised_lateral_friction(z, vz, vy, wedge)
+        out = wedge_out[sfi]
+        out[0], out[1], out[2], out[3], out[4], out[5] = z, vz, fw, y, vy, fl
+        _add_force_pair(f, ang, bb, wb, sfb, ws, fw * e[0] + fl * ey[0], fw * e[1] + fl * ey[1],
+                        fw * e[2] + fl * ey[2])
 
     # --- side bearers: between bolster top and carbody, along the bolster's normal ---------------------------
     ac = _rxyz(ang[CARBODY, 0], ang[CARBODY, 1], ang[CARBODY, 2])
@@ -362,11 +472,11 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
             f[6 * bb + 0] -= fx
             f[6 * bb + 1] -= fy
             f[6 * bb + 2] -= fz
-            _add_moment(f, CARBODY, ang, wc1 * fz - wc2 * fy, wc2 * fx - wc0 * fz, wc0 * fy - wc1 * fx)
-            _add_moment(f, bb, ang, -(wb1 * fz - wb2 * fy), -(wb2 * fx - wb0 * fz), -(wb0 * fy - wb1 * fx))
+            _add_moment_xyz(f, CARBODY, ang, wc1 * fz - wc2 * fy, wc2 * fx - wc0 * fz, wc0 * fy - wc1 * fx)
+            _add_moment_xyz(f, bb, ang, -(wb1 * fz - wb2 * fy), -(wb2 * fx - wb0 * fz), -(wb0 * fy - wb1 * fx))
 
     # --- yaw friction of side bearers and centre bowl ------------------------------------------------------
-    tmax, wreg = fric[6], fric[7]
+    tmax, wreg = fric[2], fric[3]
     for bi in range(2):
         bb = BOLSTERS[bi]
         rate = angt[bb, 2] - angt[CARBODY, 2]
@@ -390,7 +500,7 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
         fy = math.sin(psi) * fl_ + math.cos(psi) * ft_
         f[0] += fx
         f[1] += fy
-        _add_moment(f, CARBODY, ang, -rz * fy, rz * fx, rx * fy - ry * fx)
+        _add_moment_xyz(f, CARBODY, ang, -rz * fy, rz * fx, rx * fy - ry * fx)
     if misc[4] != 0.0:
         s_target = misc[5] + misc[7] * (t - misc[6])
         s_c = s_f + pos[CARBODY, 0]
@@ -401,7 +511,8 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
 
 @numba.njit(cache=True)
 def jacobian(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, cant, values, slopes, y0, dy,
-             side, cparams, fric, bearers, misc, loads_t0, loads, cols, fq, fqt, jac, f0, f1, wheels, work):
+             side, cparams, fric, wedge, wedge_state, wedge_out, bearers, misc, loads_t0, loads, cols, fq, fqt, jac,
+             f0, f1, wheels, work):
     """Jacobian of the element's left-hand side (minus the forces) by forward differences over ``cols``:
     ``jac = -(df/dq) fq - (df/dq_t) fqt`` in the columns of ``cols``, zero elsewhere."""
     n = q.shape[0]
@@ -409,7 +520,8 @@ def jacobian(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, ca
         for j in range(n):
             jac[i, j] = 0.0
     generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, cant, values, slopes,
-                       y0, dy, side, cparams, fric, bearers, misc, loads_t0, loads, f0, wheels, work)
+                       y0, dy, side, cparams, fric, wedge, wedge_state, wedge_out, bearers, misc, loads_t0, loads,
+                       f0, wheels, work)
     solve = misc[11]
     misc[11] = misc[12]
     for c in cols:
@@ -423,7 +535,8 @@ def jacobian(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, ca
                 old = qt[c]
                 qt[c] = old + h
             generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, cant, values,
-                               slopes, y0, dy, side, cparams, fric, bearers, misc, loads_t0, loads, f1, wheels, work)
+                               slopes, y0, dy, side, cparams, fric, wedge, wedge_state, wedge_out, bearers, misc,
+                               loads_t0, loads, f1, wheels, work)
             fac = fq if which == 0 else fqt
             for i in range(n):
                 jac[i, c] -= (f1[i] - f0[i]) / h * fac
