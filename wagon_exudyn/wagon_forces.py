@@ -465,15 +465,7 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
             d = (nx * (pos[bb, 0] + wb0 - pos[CARBODY, 0] - wc0) + ny * (pos[bb, 1] + wb1 - pos[CARBODY, 1] - wc1)
                  + nz * (pos[bb, 2] + wb2 - pos[CARBODY, 2] - wc2))
             fb = side_bearer_force(d, kb, pb, tb_, ks)
-            fx, fy, fz = fb * nx, fb * ny, fb * nz
-            f[6 * CARBODY + 0] += fx
-            f[6 * CARBODY + 1] += fy
-            f[6 * CARBODY + 2] += fz
-            f[6 * bb + 0] -= fx
-            f[6 * bb + 1] -= fy
-            f[6 * bb + 2] -= fz
-            _add_moment_xyz(f, CARBODY, ang, wc1 * fz - wc2 * fy, wc2 * fx - wc0 * fz, wc0 * fy - wc1 * fx)
-            _add_moment_xyz(f, bb, ang, -(wb1 * fz - wb2 * fy), -(wb2 * fx - wb0 * fz), -(wb0 * fy - wb1 * fx))
+            _add_force_pair(f, ang, CARBODY, (wc0, wc1, wc2), bb, (wb0, wb1, wb2), fb * nx, fb * ny, fb * nz)
 
     # --- yaw friction of side bearers and centre bowl ------------------------------------------------------
     tmax, wreg = fric[2], fric[3]
