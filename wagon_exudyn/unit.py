@@ -90,6 +90,18 @@ class CouplerLoads:
         c = self.coef
         return c[:, 0] + tau * (c[:, 1] + 0.5 * tau * c[:, 2])
 
+    def power(self, t: float, velocities) -> float:
+        """Power [W] of the forces at time t on coupling points moving at ``velocities`` ((front long, lat),
+        (rear long, lat)) [m/s] (plain floats: a hot path)."""
+        tau = t - self.t0
+        c = self.coef.ravel().tolist()       # flat index = 6 end + 2 coefficient + component
+        p = 0.0
+        for end in (0, 1):
+            for comp in (0, 1):
+                i = 6 * end + comp
+                p += (c[i] + tau * (c[i + 2] + 0.5 * tau * c[i + 4])) * velocities[end][comp]
+        return p
+
     def longitudinal_sum(self, t: float) -> float:
         """Sum of the longitudinal forces of both ends [N] at time t [s] (plain floats: a hot path)."""
         tau = t - self.t0
@@ -235,13 +247,16 @@ class WagonUnit:
             if k is not None:
                 k.set_state(st)
 
-    def _account_power(self, t: float, dt: float):
-        """Work of the coupler forces over the step starting at t: the power at the step start times dt.
+    def _account_power(self, t: float, dt: float, velocities=None):
+        """Work of the coupler forces over the step starting at t: the power at the step start times dt
+        (``velocities`` of the coupling points now, as :meth:`coupling_point_velocities`, if known).
 
         A left Riemann sum, as the LTD core accounts the work on a prescribed vehicle: the two sides then
         differ by the coupling error alone, not by their quadrature.
         """
-        self.coupler_work += dt * float(np.sum(self.loads.at(t) * self.coupling_point_velocities()))
+        if velocities is None:
+            velocities = self.coupling_point_velocities().tolist()
+        self.coupler_work += dt * self.loads.power(t, velocities)
 
     def check_steps(self, h: float) -> int:
         n = round(h / self.step_size)

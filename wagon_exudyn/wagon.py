@@ -378,12 +378,15 @@ class DetailedWagon(WagonUnit):
         x_c, v_c = q[0], qt[0]
         self._frame[:] = (t, s_f, v_f, 1.0 * x_c + 2.0 * v_c)
         # EN 14363's 2 m sliding mean of Y/Q, online: the wheel forces of the step just finished (the solver's
-        # last evaluation) against the distance run (a lifted wheel counts as Y/Q = 0)
-        qw, yw = self._wheels[:, _Q], self._wheels[:, _Y]
-        self._yq_2m.push(s_f + x_c, np.where(qw > 0.0, yw / np.where(qw > 0.0, qw, 1.0), 0.0))
+        # last evaluation) against the distance run (a lifted wheel counts as Y/Q = 0), every 5th step (5 mm
+        # apart at 1 m/s, 0.1 m at 80 km/h: fine for a 2 m window; each sample costs some 10 us)
+        self._n_steps += 1
+        if self._n_steps % 5 == 0:
+            qw, yw = self._wheels[:, _Q], self._wheels[:, _Y]
+            self._yq_2m.push(s_f + x_c, np.where(qw > 0.0, yw / np.where(qw > 0.0, qw, 1.0), 0.0))
         # energy: creep dissipation over the step just finished (the solver's last evaluation) and the work
         # the resistance will take over this one (left Riemann sums, as the coupler work)
-        self.dissipated += self.step_size * float(np.sum(self._wheels[:, _DISS]))
+        self.dissipated += self.step_size * float(self._wheels[:, _DISS].sum())
         if self.use_resistance:
             self._misc[10] = self.resistance(s_f + x_c, v_f + v_c)
             self.resistance_work -= self.step_size * self._misc[10] * (v_f + v_c)
@@ -392,7 +395,8 @@ class DetailedWagon(WagonUnit):
         if getattr(self, "_links", None) is not None:
             self._apply_neighbour_kinematics(t, s_f + x_c, v_f + v_c)
             self._loads_arr[:] = self.loads.coef
-        self._account_power(t, self.step_size)
+        off = self.p.coupling_offset
+        self._account_power(t, self.step_size, ((v_f + v_c, qt[1] + qt[5] * off), (v_f + v_c, qt[1] - qt[5] * off)))
 
     def resistance(self, s: float, v: float) -> float:
         """Running resistance [N] along the track (eqs. 2-4 as the LTD core, resistance factor 1)."""
@@ -455,7 +459,7 @@ class DetailedWagon(WagonUnit):
             self._misc[4:10] = (1.0, s0, t0, self.speed, 2.0e5, 2.0e5)    # 200 kN/m, 200 kN s/m
         self.coupler_work = 0.0
         self.resistance_work, self.dissipated = 0.0, 0.0
-        self._yq_2m = SlidingMean(8, 2.0)
+        self._yq_2m, self._n_steps = SlidingMean(8, 2.0), 0
         ss = quiet_settings(self.step_size)
         # Measured on benchmark-curved's R = 200 m curve (benchmarks/wagon.py): the sparse solver and an earlier
         # Jacobian update when modified Newton contracts slowly (flange contact) cut the cost by 30 %.
