@@ -134,19 +134,19 @@ class Master:
         for w in self.wagons:
             i = w.index
             if tb.planar:       # track tangent at the wagon's centre (unit; the Hermite derivative is ~unit)
-                _, _, tx, ty = point_and_tangent(tb.ds, tb.x, tb.y, tb.tx, tb.ty, float(s[i]))
+                _, _, tx, ty = point_and_tangent(tb.ds, tb.x, tb.y, tb.tx, tb.ty, s.item(i))
                 norm = math.hypot(tx, ty)
                 tx, ty = tx / norm, ty / norm
             else:
                 tx, ty = 1.0, 0.0
             fl = ft = rl = rt = 0.0
             if i > 0:        # connection i-1: tension pulls vehicle i along +direction
-                f = float(force[i - 1])
-                fx, fy = f * float(ex[i - 1]), f * float(ey[i - 1])
+                f = force.item(i - 1)
+                fx, fy = f * ex.item(i - 1), f * ey.item(i - 1)
                 fl, ft = fx * tx + fy * ty, -fx * ty + fy * tx
             if i < last:     # connection i: tension pulls vehicle i along -direction
-                f = -float(force[i])
-                fx, fy = f * float(ex[i]), f * float(ey[i])
+                f = -force.item(i)
+                fx, fy = f * ex.item(i), f * ey.item(i)
                 rl, rt = fx * tx + fy * ty, -fx * ty + fy * tx
             out.append((fl, ft, rl, rt))
         return out

@@ -222,17 +222,26 @@ class LTDTrain:
             self.veh.prescribed[:] = False
             self.veh.prescribed[idx] = True
             self._presc_idx = idx
-        p = self._presc
-        p[0][idx] = s0
-        p[1][idx] = v0
-        p[2][idx] = 0.0 if a0 is None else a0
-        p[3][idx] = 0.0 if j0 is None else j0
+        a0 = 0.0 if a0 is None else a0
+        j0 = 0.0 if j0 is None else j0
+        n = len(key) if key is not None else -1
+        if (type(s0) is list and type(v0) is list and type(a0) is list and type(j0) is list
+                and len(s0) == len(v0) == len(a0) == len(j0) == n):
+            p = self._presc_arr          # the master's lists: element by element (no index arrays built)
+            for k, i in enumerate(key):
+                p[0, i], p[1, i], p[2, i], p[3, i] = s0[k], v0[k], a0[k], j0[k]
+        else:
+            p = self._presc
+            p[0][idx] = s0
+            p[1][idx] = v0
+            p[2][idx] = a0
+            p[3][idx] = j0
         self._presc_t0 = self.time
 
     # ---- stepping -----------------------------------------------------------------------------------------
     @property
     def time(self) -> float:
-        return float(self.state.step[0] * self.dt)
+        return self.state.step.item(0) * self.dt      # int * float: the same as in float64, without numpy scalars
 
     def steps_for(self, h: float) -> int:
         n = round(h / self.dt)

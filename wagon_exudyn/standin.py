@@ -124,7 +124,7 @@ class RigidWagonStandIn(WagonUnit):
     def motion(self) -> CarbodyMotion:
         s, v = self._state()
         a = self._mbs.GetNodeOutput(self._node, exu.OutputVariableType.Acceleration)[0]
-        return CarbodyMotion(self.time, float(s), float(v), float(a))
+        return self.Motion(self.time, float(s), float(v), float(a))
 
     def get_state(self):
         """Coordinates and velocities of the system (generalized-alpha's internal accelerations are not

@@ -90,6 +90,8 @@ class WagonUnit:
 
     #: solver step [s]
     step_size: float = 1e-3
+    #: what :meth:`motion` returns (a class attribute: the subclasses build it every macro-step)
+    Motion = CarbodyMotion
 
     def __init__(self):
         self.loads = CouplerLoads()
@@ -109,7 +111,7 @@ class WagonUnit:
     def motion(self) -> CarbodyMotion:
         """The carbody's time, s, v, a now; subclasses read them without evaluating the full outputs."""
         o = self.outputs()
-        return CarbodyMotion(o["time"], o["s"], o["v"], o["a"])
+        return self.Motion(o["time"], o["s"], o["v"], o["a"])
 
     def coupling_point_velocities(self) -> np.ndarray:
         """Velocities (2 ends, 2 components: along and across the track) [m/s] of the coupling points."""

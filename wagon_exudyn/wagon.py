@@ -465,12 +465,11 @@ class DetailedWagon(WagonUnit):
     def motion(self):
         """The carbody's ``time`` s, ``s`` m, ``v`` m/s, ``a`` m/s^2 as in :meth:`outputs`, without the wheel
         forces and energies (what the master reads every macro-step)."""
-        from wagon_exudyn.unit import CarbodyMotion
         sd, i = self._mbs.systemData, self._ode2_index[0]       # the carbody's longitudinal coordinate
         s_f, v_f = self._frame_at(self.time)
-        return CarbodyMotion(self.time, float(s_f + sd.GetODE2Coordinates()[i]),
-                             float(v_f + sd.GetODE2Coordinates_t()[i]),
-                             float(self._frame[3] + sd.GetODE2Coordinates_tt()[i]))
+        return self.Motion(self.time, float(s_f + sd.GetODE2Coordinates()[i]),
+                           float(v_f + sd.GetODE2Coordinates_t()[i]),
+                           float(self._frame[3] + sd.GetODE2Coordinates_tt()[i]))
 
     def _absolute_velocities(self, q, qt, v_f):
         """Absolute velocities (19, 3) [m/s] of the bodies' centres in the frame axes."""
