@@ -114,6 +114,8 @@ class WagonUnit:
 
     #: solver step [s]
     step_size: float = 1e-3
+    #: what :meth:`motion` returns (a class attribute: the subclasses build it every macro-step)
+    Motion = CarbodyMotion
 
     def __init__(self):
         self.loads = CouplerLoads()
@@ -130,7 +132,7 @@ class WagonUnit:
     def motion(self) -> CarbodyMotion:
         """The carbody's time, s, v, a now; subclasses read them without evaluating the full outputs."""
         o = self.outputs()
-        return CarbodyMotion(o["time"], o["s"], o["v"], o["a"])
+        return self.Motion(o["time"], o["s"], o["v"], o["a"])
 
     def _on_step(self, t_solver: float):
         """Per solver step, at its start (solver time; the model time is ``t_solver - self._shift``)."""
