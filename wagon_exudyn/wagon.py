@@ -245,6 +245,15 @@ class DetailedWagon(WagonUnit):
             cols += [6 * b + 1, 6 * b + 2]
         cols += [6 * wf.CARBODY + j for j in (2, 3, 4, 5)]
         self._cols = np.array(sorted(cols), dtype=np.int64)
+        # Rates: the stick-slip wedges depend on the strokes alone, so the bolsters' and side frames' rates
+        # matter only for the bolsters' yaw friction (the Coriolis terms are negligible); the regularised law
+        # depends on the strokes' rates. 14 of 88 force evaluations fewer per Jacobian.
+        if p.wedge_law == "elastoplastic":
+            rate_free = {6 * b + j for b in wf.BOLSTERS for j in (1, 2, 3)} | {6 * b + j for b in wf.SIDE_FRAMES
+                                                                           for j in (1, 2)}
+            self._vcols = np.array([c for c in self._cols if c not in rate_free], dtype=np.int64)
+        else:
+            self._vcols = self._cols.copy()
         tb = self._tb
         # The geometry the wagon runs on: on a non-planar track (benchmark-straight: straight geometry carrying
         # a curvature profile for curving resistance only) it is straight and level, without cant, exactly as
@@ -278,7 +287,7 @@ class DetailedWagon(WagonUnit):
 
     def _jac_uf(self, mbs, t, item, q, qt, fq, fqt):
         t -= self._shift
-        wf.jacobian(np.array(q), np.array(qt), t, *self._args(), self._cols, fq, fqt, self._jac, self._f,
+        wf.jacobian(np.array(q), np.array(qt), t, *self._args(), self._cols, self._vcols, fq, fqt, self._jac, self._f,
                     self._f1, self._wheels_j, self._work_j)
         return self._jac
 

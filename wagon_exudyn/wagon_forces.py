@@ -455,10 +455,11 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
 
 @numba.njit(cache=True)
 def jacobian(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, cant, values, slopes, y0, dy,
-             side, cparams, fric, wedge, wedge_state, wedge_out, bearers, misc, loads_t0, loads, cols, fq, fqt, jac,
-             f0, f1, wheels, work):
-    """Jacobian of the element's left-hand side (minus the forces) by forward differences over ``cols``:
-    ``jac = -(df/dq) fq - (df/dq_t) fqt`` in the columns of ``cols``, zero elsewhere."""
+             side, cparams, fric, wedge, wedge_state, wedge_out, bearers, misc, loads_t0, loads, cols, vcols, fq, fqt,
+             jac, f0, f1, wheels, work):
+    """Jacobian of the element's left-hand side (minus the forces) by forward differences:
+    ``jac = -(df/dq) fq - (df/dq_t) fqt``, the first term in the columns ``cols``, the second in ``vcols`` (the
+    coordinates whose rates the forces depend on), zero elsewhere."""
     n = q.shape[0]
     for i in range(n):
         for j in range(n):
@@ -466,8 +467,8 @@ def jacobian(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, ca
     generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, cant, values, slopes,
                        y0, dy, side, cparams, fric, wedge, wedge_state, wedge_out, bearers, misc, loads_t0, loads,
                        f0, wheels, work)
-    for c in cols:
-        for which in range(2):
+    for which in range(2):
+        for c in (cols if which == 0 else vcols):
             if which == 0:
                 h = 1e-8
                 old = q[c]

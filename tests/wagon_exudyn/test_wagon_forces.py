@@ -121,7 +121,7 @@ def test_jacobian_against_central_differences(wagon):
     n = wf.N_COORD
     jac = np.zeros((n, n))
     scratch = (np.zeros(n), np.zeros(n), np.zeros((8, 12)), np.zeros((8, 10)))
-    wf.jacobian(q.copy(), qt.copy(), t, *args, wagon._cols, 1.0, 0.0, jac, *scratch)
+    wf.jacobian(q.copy(), qt.copy(), t, *args, wagon._cols, wagon._vcols, 1.0, 0.0, jac, *scratch)
     f_p, f_m = np.zeros(n), np.zeros(n)
     for c in wagon._cols[::5]:
         dq = np.zeros(n)

@@ -327,3 +327,28 @@ def test_lateral_column_friction_damps_the_carbody_yaw():
     without = carbody_yaw_amplitudes(False)
     assert np.all(with_friction < 0.5 * 2e-3) and with_friction[-1] < with_friction[0]
     assert np.all(np.diff(without) > 0.0) and without[-1] > 1.1 * without[0]
+
+
+def test_jacobian_leaves_out_only_rates_the_forces_do_not_depend_on():
+    """With the stick-slip law the Jacobian skips the rates of bolster y, z, roll and side frame y, z: the forces'
+    derivatives by those rates are Coriolis terms below 100 N s/m (against 1e5-1e9 in the kept columns);
+    with the regularised law every column's rate is kept."""
+    w = kicked_wagon(lateral=2e-3)
+    try:
+        w.do_step(0.004)
+        q, qt = w._body_state()
+        skipped = sorted(set(w._cols) - set(w._vcols))
+        assert len(skipped) == 14
+        n = wf.N_COORD
+        f_p, f_m, wheels, work = np.zeros(n), np.zeros(n), np.zeros((8, 12)), np.zeros((8, 10))
+        for c in skipped:
+            dqt = np.zeros(n)
+            dqt[c] = 1e-4
+            wf.generalized_forces(q, qt + dqt, w.time, *w._args(), f_p, wheels, work)
+            wf.generalized_forces(q, qt - dqt, w.time, *w._args(), f_m, wheels, work)
+            assert np.max(np.abs(f_p - f_m)) / 2e-4 < 100.0, c
+    finally:
+        w.close()
+    r = DetailedWagon(straight_track(), freight_wagon().replace(wedge_law="regularised"))
+    r._build(100.0, 0.0)
+    assert np.array_equal(r._vcols, r._cols)
