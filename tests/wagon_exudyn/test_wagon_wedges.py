@@ -137,7 +137,7 @@ def test_wedge_force_does_virtual_work_along_the_columns():
         q = q + rng.normal(0.0, 1e-2, q.size)
         args = list(w._args())
         n = wf.N_COORD
-        f, f0, wheels, work = np.zeros(n), np.zeros(n), np.zeros((8, 12)), np.zeros((8, 10))
+        f, f0, wheels, work = np.zeros(n), np.zeros(n), np.zeros((8, 12)), np.zeros((8, wf.N_WORK))
         wf.generalized_forces(q, qt, w.time, *args, f, wheels, work)
         friction, lateral = w._wedge_out[:, 2].copy(), w._wedge_out[:, 5].copy()
         assert np.min(np.abs(friction)) > 1e3 and np.min(np.abs(lateral)) > 1e3
@@ -343,7 +343,7 @@ def test_jacobian_leaves_out_only_rates_the_forces_do_not_depend_on():
         skipped = sorted(set(w._cols) - set(w._vcols))
         assert len(skipped) == 14
         n = wf.N_COORD
-        f_p, f_m, wheels, work = np.zeros(n), np.zeros(n), np.zeros((8, 12)), np.zeros((8, 10))
+        f_p, f_m, wheels, work = np.zeros(n), np.zeros(n), np.zeros((8, 12)), np.zeros((8, wf.N_WORK))
         for c in skipped:
             dqt = np.zeros(n)
             dqt[c] = 1e-4
