@@ -270,6 +270,8 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
     :class:`ltd_core.track.TrackTables`. ``wedge``: ``EquivalentWedge.packed``; ``wedge_state`` (4, 4) read only;
     ``wedge_out`` (4, 6) written (module doc).
     """
+    if work.shape[1] < N_WORK:
+        raise ValueError("generalized_forces: work needs N_WORK columns")
     nb = ref.shape[0]
     for i in range(f.shape[0]):
         f[i] = 0.0
