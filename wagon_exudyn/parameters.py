@@ -82,8 +82,11 @@ class WagonParameters:
     wedge_set: str = "barber_32_5t"
     # "elastoplastic": stick-slip with sticking stiffness from the detailed model (holds the wagon at rest);
     # "regularised": tanh(v / v_eps) Coulomb law without state (a viscous damper below v_eps, see
-    # wagon_exudyn.wedge_equivalent).
-    wedge_law: str = "elastoplastic"
+    # wagon_exudyn.wedge_equivalent); both with the friction coefficients of the detailed wedge's statics.
+    # Default regularised for now: with stick-slip wedges this wagon runs into a lateral limit cycle (carbody
+    # yaw ~0.9 mrad, wheelsets +-2 mm at 50-70 km/h on straight track) that breaks the steady-curving balance
+    # (17 %) and the buff test; its lateral parameters (guesses) need review first.
+    wedge_law: str = "regularised"
     # Rounding of the stick-slip law's friction limits, as a fraction of the friction band at the preload (C1
     # for Newton): 0.005 rounds over 230 N of barber_32_5t's 46 kN band, the force differing from the sharp
     # clip by at most a quarter of that.

@@ -52,7 +52,8 @@ def test_static_wheel_loads_after_settling():
     wedges = w.wedge_forces()
     w.close()
     p = w.p
-    assert np.all(wedges["slip"] == 0.0) and np.all(wedges["stroke"] > 1e-3)    # stuck, the bolsters held high
+    if p.wedge_law == "elastoplastic":
+        assert np.all(wedges["slip"] == 0.0) and np.all(wedges["stroke"] > 1e-3)    # stuck, the bolsters held high
     q0 = p.static_wheel_load
     assert np.max(np.abs(np.array(early) - q0)) > 0.05 * q0          # the perturbation was felt
     assert np.all(np.abs(o["wheel_Q"] - q0) < 0.01 * q0), o["wheel_Q"]
@@ -180,7 +181,7 @@ def test_state_restore_and_determinism():
     b, _ = run(False)
     assert a["s"] == b["s"] and np.array_equal(a["wheel_Q"], b["wheel_Q"])      # deterministic
     assert a2["time"] == pytest.approx(a["time"])
-    assert a2["s"] == pytest.approx(a["s"], abs=1e-5)   # generalized-alpha: accelerations not restorable
+    assert a2["s"] == pytest.approx(a["s"], abs=5e-5)   # generalized-alpha: accelerations not restorable
     assert np.allclose(a2["wheel_Q"], a["wheel_Q"], rtol=1e-3)
     for k in ("time", "s", "v", "a", "coupler_work", "kinetic"):
         assert k in a

@@ -21,6 +21,8 @@ from .test_wagon import perturb, straight_track
 
 #: Position of the wedges' stick-slip state in DetailedWagon.get_state()
 WEDGE_STATE = 10
+#: The stick-slip law (the wagon's default is the regularised law: see wagon_exudyn.parameters)
+STICK_SLIP = freight_wagon().replace(wedge_law="elastoplastic")
 
 
 def strokes_numpy(w, q):
@@ -52,7 +54,7 @@ def kicked_wagon(amplitude=2e-3, lateral=0.0):
     """A wagon running at 60 km/h on straight track whose carbody starts ``amplitude`` m high and rolled by
     ``amplitude`` rad (and ``lateral`` m to the left): its wedges slide in extension, stick, slide in
     compression and stick again."""
-    w = DetailedWagon(straight_track(), speed_kmh=60.0)
+    w = DetailedWagon(straight_track(), STICK_SLIP, speed_kmh=60.0)
     w.initialize(0.0, 100.0, 0.0)
     perturb(w, wf.CARBODY, 2, amplitude)
     perturb(w, wf.CARBODY, 3, amplitude)
@@ -64,7 +66,7 @@ def kicked_wagon(amplitude=2e-3, lateral=0.0):
 def test_parameter_set_and_control_spring_preload():
     """The wagon's wedges are barber_32_5t with the control springs preloaded at the nest's static deflection
     (both compress with the bolster): 393 kN/m x 302 kN / 6.3 MN/m = 18.9 kN per wedge."""
-    p = freight_wagon()
+    p = STICK_SLIP
     wp = p.wedge_parameters()
     assert dataclasses.replace(wp, spring_preload=barber_32_5t().spring_preload) == barber_32_5t()
     assert wp.spring_preload == pytest.approx(393e3 * 302.2e3 / 6.3e6, rel=1e-3)
@@ -90,7 +92,7 @@ def test_stroke_against_rigid_body_kinematics():
     the interim element's linearised stroke (bolster centre height plus roll times the nest's lever, less the
     side frame's height) reads 0.15 m (1 - cos phi) + 1 m (phi - sin phi) = 1.06 mm, six times the wedges'
     stick range from limit to limit (0.17 mm)."""
-    w = DetailedWagon(straight_track())
+    w = DetailedWagon(straight_track(), STICK_SLIP)
     w._build(100.0, 0.0)
     seat = w.p.spring_seat_height
     phi = math.asin(0.16 / RAIL_SPACING)
@@ -223,7 +225,7 @@ def test_running_wedge_force_equals_the_kernel_over_the_stroke_history():
 def test_wagon_at_rest_keeps_its_wedges_stuck():
     """From the reference configuration (static equilibrium) a wagon at rest stays there: wedges stuck with no
     friction to speak of, strokes below a micrometre, every Q within 0.1 % of Q0."""
-    w = DetailedWagon(straight_track())
+    w = DetailedWagon(straight_track(), STICK_SLIP)
     w.initialize(0.0, 100.0, 0.0)
     try:
         for _ in range(20):
@@ -301,7 +303,7 @@ def test_save_restore_carries_the_stick_slip_state():
 
 def carbody_yaw_amplitudes(column_friction: bool, speed_kmh=50.0, seconds=6):
     """Carbody yaw amplitude [rad] in each second after a 2 mrad kick, on straight track at ``speed_kmh``."""
-    w = DetailedWagon(straight_track(length=3000.0, limit=40.0), speed_kmh=speed_kmh)
+    w = DetailedWagon(straight_track(length=3000.0, limit=40.0), STICK_SLIP, speed_kmh=speed_kmh)
     w.initialize(0.0, 50.0, 0.0)
     if not column_friction:
         w._wedge_p[[we.I_MU1, we.I_MU1S]] = 0.0
