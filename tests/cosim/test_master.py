@@ -106,3 +106,17 @@ def test_wagons_in_processes_give_the_same_run():
     assert np.array_equal(a.connections["force"], b.connections["force"])
     assert np.array_equal(a.groups["detailed/vehicle_26"]["carbody_position"],
                           b.groups["detailed/vehicle_26"]["carbody_position"])
+
+
+def test_iterated_macro_steps_restore_the_wagons_and_agree():
+    """Iterating each macro-step (states saved and restored) with a stand-in next to the locomotives: the run
+    stays stable and its coupler forces agree with the non-iterated run within 1 % of the peak (it went
+    unstable, 20 MN at 1.6 s, while set_state did not really restore the Exudyn state)."""
+    kw = dict(t_end=4.0, detailed=[3], wagon="standin", macro_step=0.002)
+    once = cosim.run("benchmark-curved", **kw)
+    iterated = cosim.run("benchmark-curved", iterations=2, **kw)
+    f0, f1 = once.connections["force"], iterated.connections["force"]
+    peak = np.abs(f0).max()
+    assert peak > 1e4
+    assert np.abs(f1 - f0).max() < 0.01 * peak
+    assert iterated.groups["cosim"]["iterations"][-1] >= 1
