@@ -121,6 +121,9 @@ class WagonUnit:
         self.loads = CouplerLoads()
         self.coupler_work = 0.0      # work [J] done on the wagon by the coupler forces since initialize
         self.time = 0.0
+        self._links = None           # kinematic input: connection laws of (front, rear), see connect()
+        self._neighbours = [None, None]
+        self._solver = None
 
     # the parts a subclass provides ------------------------------------------------------------------------
     def initialize(self, t0: float, s0: float, v0: float):
@@ -162,7 +165,7 @@ class WagonUnit:
         self._shift = self._shift_steps * self.step_size
 
     def close(self):
-        if getattr(self, "_solver", None) is not None:
+        if self._solver is not None:
             self._solver.stop()
             self._solver = None
 
@@ -196,7 +199,7 @@ class WagonUnit:
 
     def set_neighbour_kinematics(self, front=None, rear=None):
         """Neighbours' coupling points now: ``(s [m] along the track, v [m/s])`` per connected end."""
-        links = getattr(self, "_links", (None, None))
+        links = self._links or (None, None)
         for end, kin in ((FRONT, front), (REAR, rear)):
             name = ("front", "rear")[end]
             if kin is None:
@@ -213,7 +216,7 @@ class WagonUnit:
     def _apply_neighbour_kinematics(self, t: float, s_c: float, v_c: float):
         """Connection forces for the solver step starting at t from the carbody's arc position s_c [m] and
         speed v_c [m/s]; set as constant loads over the step (called by the subclasses at every step)."""
-        links = getattr(self, "_links", None)
+        links = self._links
         if links is None or (links[FRONT] is None and links[REAR] is None):
             return
         forces = [[0.0, 0.0], [0.0, 0.0]]
@@ -236,10 +239,9 @@ class WagonUnit:
         self.loads.set(t, [forces[FRONT]], [forces[REAR]])
 
     def _links_state(self):
-        links = getattr(self, "_links", None)
-        if links is None:
+        if self._links is None:
             return None
-        return ([None if k is None else k.get_state() for k in links], list(self._neighbours))
+        return ([None if k is None else k.get_state() for k in self._links], list(self._neighbours))
 
     def _set_links_state(self, saved):
         if saved is None:

@@ -353,13 +353,9 @@ class DetailedWagon(WagonUnit):
 
     # ---- per solver step --------------------------------------------------------------------------------------
     def rolling_radius(self) -> float:
-        """Rolling radius [m] of the centred wheelset's tread contacts (mean of both wheels).
-
-        The wheelsets' spin is tied to their speed as ``v / r`` (no spin d.o.f.); with ``r`` the nominal 0.46 m
-        a centred wheelset whose tread contacts roll on a slightly different radius would carry a spurious
-        longitudinal creep on all wheels alike (about 2e-4: a net tractive force of ~10 kN per wagon). Taking
-        the centred rolling radius leaves only the antisymmetric creep of a displaced wheelset, which steers it.
-        """
+        """Rolling radius [m] of the centred wheelset's tread contacts (mean of both wheels): ``r0`` of the force
+        law, where its spin solve starts (``V / r0``) and about which the cant ramp's roll rate is compensated.
+        The nominal 0.46 m differs by 2e-4, as a start that costs the solve a step for every wheelset."""
         from wagon_exudyn.contact_kernel import column
         t = self.table
         i0 = int(round(-t.y0 / t.dy)) if hasattr(t, "y0") else t.values.shape[0] // 2
@@ -401,11 +397,10 @@ class DetailedWagon(WagonUnit):
             self.resistance_work -= self.step_size * self._misc[10] * (v_f + v_c)
         if self.speed is not None and self.coupler_force != 0.0:
             self._set_drive_coupler_loads(t, q)
-        if getattr(self, "_links", None) is not None:
+        if self._links is not None:
             self._apply_neighbour_kinematics(t, s_f + x_c, v_f + v_c)
             self._loads_arr[:] = self.loads.coef
-        off = self.p.coupling_offset
-        self._account_power(t, self.step_size, ((v_f + v_c, qt[1] + qt[5] * off), (v_f + v_c, qt[1] - qt[5] * off)))
+        self._account_power(t, self.step_size, self._coupling_velocities(v_f + v_c, qt))
 
     def resistance(self, s: float, v: float) -> float:
         """Running resistance [N] along the track (eqs. 2-4 as the LTD core, resistance factor 1)."""
@@ -540,7 +535,7 @@ class DetailedWagon(WagonUnit):
         included). The wheelsets' spin is quasi-static, without inertia in the model (as in the LTD core, whose
         vehicles carry no rotating mass), so it holds no energy."""
         v_abs = self._absolute_velocities(q, qt, v_f)
-        om = float(interp_linear(self._tb.ds, self._geo_curvature, self._frame_at(self.time)[0])) * v_f
+        om = self._frame_rate(v_f)
         e = 0.5 * float(np.sum(self._mass * np.sum(v_abs ** 2, axis=1)))
         for b in range(wf.N_BODIES):
             ax, ay, az = q[6 * b + 3:6 * b + 6]
@@ -559,9 +554,13 @@ class DetailedWagon(WagonUnit):
                            float(v_f + sd.GetODE2Coordinates_t()[i]),
                            float(self._frame[3] + sd.GetODE2Coordinates_tt()[i]))
 
+    def _frame_rate(self, v_f) -> float:
+        """The frame's rate of turn [rad/s] now, at its speed ``v_f`` [m/s]."""
+        return float(interp_linear(self._tb.ds, self._geo_curvature, self._frame_at(self.time)[0])) * v_f
+
     def _absolute_velocities(self, q, qt, v_f):
         """Absolute velocities (19, 3) [m/s] of the bodies' centres in the frame axes."""
-        om = float(interp_linear(self._tb.ds, self._geo_curvature, self._frame_at(self.time)[0])) * v_f
+        om = self._frame_rate(v_f)
         pos = self._ref + q.reshape(-1, 6)[:, :3]
         vel = qt.reshape(-1, 6)[:, :3].copy()
         vel[:, 0] += v_f - om * pos[:, 1]
@@ -575,8 +574,13 @@ class DetailedWagon(WagonUnit):
 
     def coupling_point_velocities(self) -> np.ndarray:
         q, qt = self._body_state()
-        v = self.v_carbody(q, qt)
-        return np.array([[v, qt[1] + qt[5] * self.p.coupling_offset], [v, qt[1] - qt[5] * self.p.coupling_offset]])
+        return np.array(self._coupling_velocities(self.v_carbody(q, qt), qt))
+
+    def _coupling_velocities(self, v, qt):
+        """((front along, across), (rear along, across)) [m/s] of the coupling points for the carbody's speed
+        ``v`` along the track and its rates ``qt`` in the frame."""
+        off = self.p.coupling_offset
+        return (v, qt[1] + qt[5] * off), (v, qt[1] - qt[5] * off)
 
     def v_carbody(self, q, qt) -> float:
         return float(self._frame_at(self.time)[1] + qt[0])

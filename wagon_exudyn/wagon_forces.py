@@ -299,7 +299,7 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
 
     # --- wheel-rail contact ---------------------------------------------------------------------------------
     nws = 4
-    rot = np.empty((nws, 2))         # psi, phi of each wheelset's local track frame
+    rot = np.empty((nws, 4))         # psi, phi of each wheelset's local track frame; axle x, y (frame axes)
     axle = np.empty((nws, 7))        # axle direction (local), spin, moments at two spins, V/r0
     fml = np.empty((2, 3))           # force and moment of a wheelset's contacts
     for w in range(nws):
@@ -313,14 +313,13 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
         # d(phi)/ds over +-0.5 m (a cant ramp's kink is smoothed over 1 m for the rate only)
         dc = interp_linear(ds, cant, s_w + 0.5) - interp_linear(ds, cant, s_w - 0.5)
         dphi_ds = -sgn * dc / (rail_spacing * math.sqrt(max(1e-12, 1.0 - (c / rail_spacing) ** 2)))
-        rot[w, 0], rot[w, 1] = psi, phi
+        ex, ey, ez = _rotate(ang[b, 0], ang[b, 1], ang[b, 2], 0.0, 1.0, 0.0)     # axle direction in the frame
+        rot[w, 0], rot[w, 1], rot[w, 2], rot[w, 3] = psi, phi, ex, ey
         cps, sps, cph, sph = math.cos(psi), math.sin(psi), math.cos(phi), math.sin(phi)
         z = pos[b, 2]
         # local (uncanted) track frame: lateral lat, vertical z; canted: rotate by phi about x
         yl = lat * cph + z * sph
         zl = -lat * sph + z * cph
-        a = _rxyz(ang[b, 0], ang[b, 1], ang[b, 2])
-        ex, ey, ez = a[0, 1], a[1, 1], a[2, 1]       # axle direction in the frame
         # to the local track frame: rotate by -psi about z, then by -phi about x
         e1x = cps * ex + sps * ey
         e1y = -sps * ex + cps * ey
@@ -332,10 +331,8 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
         vax = v_f - om * pos[b, 1] + vel[b, 0]
         vay = om * pos[b, 0] + vel[b, 1]
         vaz = vel[b, 2]
-        g = _gmat(ang[b, 0], ang[b, 1])
-        wx = g[0, 0] * angt[b, 0] + g[0, 1] * angt[b, 1] + g[0, 2] * angt[b, 2]
-        wy = g[1, 0] * angt[b, 0] + g[1, 1] * angt[b, 1] + g[1, 2] * angt[b, 2]
-        wz = g[2, 0] * angt[b, 0] + g[2, 1] * angt[b, 1] + g[2, 2] * angt[b, 2] + om
+        wx, wy, wz = _omega(q, qt, b)
+        wz += om
         v1x = cps * vax + sps * vay
         v1y = -sps * vax + cps * vay
         w1x = cps * wx + sps * wy
@@ -395,14 +392,10 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
         work[2 * w, 10] = work[2 * w + 1, 10] = axle[w, 3] - axle[w, 6]
     for w in range(nws):
         b = WHEELSETS[w]
-        a = _rxyz(ang[b, 0], ang[b, 1], ang[b, 2])
-        ex, ey = a[0, 1], a[1, 1]                    # axle direction in the frame
+        psi, phi = rot[w, 0], rot[w, 1]
         # gyroscopic moment of the spin in the turning frame: -Omega e_z x (Iyy spin e_axle)
         iy = inertia[b, 1] * axle[w, 3]
-        _add_moment_xyz(f, b, ang, om * iy * ey, -om * iy * ex, 0.0)
-    for w in range(nws):
-        b = WHEELSETS[w]
-        psi, phi = rot[w, 0], rot[w, 1]
+        _add_moment_xyz(f, b, ang, om * iy * rot[w, 3], -om * iy * rot[w, 2], 0.0)
         cps, sps, cph, sph = math.cos(psi), math.sin(psi), math.cos(phi), math.sin(phi)
         fl = fml[0]
         ml = fml[1]
