@@ -45,14 +45,13 @@ def _detailed(index, scenario):
     """
     import dataclasses
 
-    from wagon_exudyn.contact_cache import default_table
     from wagon_exudyn.parameters import freight_wagon
     from wagon_exudyn.wagon import DetailedWagon
     p = freight_wagon()
     mass = scenario.consist.vehicles[index].mass
     p = dataclasses.replace(p, carbody_mass=p.carbody_mass - (p.total_mass - mass))
-    # the table from the disk cache: a wagon process or sweep worker starts without building it (1.2-1.6 s)
-    return DetailedWagon(scenario.track, parameters=p, step_size=scenario.dt, contact_table=default_table())
+    # the default table comes from the disk cache: a wagon process or sweep worker starts without building it
+    return DetailedWagon(scenario.track, parameters=p, step_size=scenario.dt)
 
 
 #: Wagon models a detailed vehicle can be: name -> factory(vehicle index, scenario) -> WagonUnit

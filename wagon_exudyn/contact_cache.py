@@ -93,6 +93,6 @@ def _store(path: pathlib.Path, key: str, table: ContactTable):
 
 
 def default_table() -> ContactTable:
-    """S1002 on UIC60 1:40, gauge 1435 mm (the table of :func:`wagon_exudyn.wagon.default_contact_table`)."""
+    """S1002 on UIC60 1:40, gauge 1435 mm (the detailed wagon's default table)."""
     from wagon_exudyn.profiles import s1002, uic60
     return cached_contact_table(s1002(), uic60())

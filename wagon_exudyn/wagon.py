@@ -30,7 +30,6 @@ step's Newton iterations and advanced once per converged step, at the start of t
 """
 from __future__ import annotations
 
-import functools
 import math
 
 import exudyn as exu
@@ -57,12 +56,11 @@ _NFL, _CLAMP, _DISS = OUT.index("N_flange"), OUT.index("clamped"), OUT.index("di
 RAIL_SPACING = 1.5
 
 
-@functools.lru_cache(maxsize=4)
 def default_contact_table():
-    """S1002 on UIC60 1:40, gauge 1435 mm (built once per process: about 1.6 s)."""
-    from wagon_exudyn.contact import ContactTable
-    from wagon_exudyn.profiles import s1002, uic60
-    return ContactTable(s1002(), uic60())
+    """S1002 on UIC60 1:40, gauge 1435 mm: from the disk cache of :mod:`wagon_exudyn.contact_cache` (built once
+    per machine, about 1.6 s; then milliseconds per process)."""
+    from wagon_exudyn.contact_cache import default_table
+    return default_table()
 
 
 def _diag6(t, r, beta=0.0):
