@@ -60,11 +60,21 @@ class WagonParameters:
     side_bearer_half_spacing: float = 0.635              # m, AAR side bearer spacing 50 in
 
     # --- primary suspension: adapters between axle box and side frame ------------------------------------
-    # Rubber-pad adapters of three-piece bogies: longitudinal 5-20 MN/m, lateral 3-10 MN/m, vertical 100-
-    # 500 MN/m (e.g. Wu & Wang; Iwnicki, Handbook of Railway Vehicle Dynamics, ch. 3). Middle values.
-    primary_stiffness: tuple = (1.0e7, 5.0e6, 2.0e8)     # N/m (x, y, z) per axle box
+    # Longitudinal and vertical: the adapter in the pedestal jaw, 5-20 MN/m longitudinal and 100-500 MN/m
+    # vertical for rubber-pad adapters of three-piece bogies (e.g. Wu & Wang; Iwnicki, Handbook of Railway
+    # Vehicle Dynamics, ch. 3): middle values.
+    # Lateral: the side frame hangs from the crowned roofs of its two adapters and swings laterally as a
+    # pendulum, the classic lateral suspension of a three-piece bogie; its gravity stiffness W / L per adapter,
+    # W = 153 kN (the sprung load on one adapter) and L = 0.3 m (adapter crown to spring seat), is 0.51 MN/m.
+    # (A stiff 5 MN/m pad instead locks the bogie laterally once the wedges stick, and the wagon then hunts in
+    # a limit cycle of +-3.5 mm at 45-90 km/h on straight track.)
+    primary_stiffness: tuple = (1.0e7, 5.0e5, 2.0e8)     # N/m (x, y, z) per axle box
     primary_rot_stiffness: tuple = (1.0e6, 1.0e6, 1.0e6) # N m/rad per axle box (pad tilt, roll, yaw)
     primary_damping_ratio: float = 0.002                 # s, stiffness-proportional damping beta (rubber loss)
+    # The swing's damping (rubbing of the adapter crowns and pedestal wear liners), as a viscous equivalent:
+    # 4.5 % of critical for the carbody's yaw on the swings (0.7 Hz, 4 x 2 adapters of 0.5 MN/m at 4.575 m);
+    # without it that mode is undamped with the wedges stuck and grows at 30 km/h.
+    primary_lateral_damping: float = 1.0e4               # N s/m per axle box, lateral, beyond beta k_y
 
     # --- secondary suspension: spring nests between side frame and bolster ---------------------------------
     # Vertical: a 32 t axle-load bogie carries about 64 t; per side nest 0.32 MN static at 50 mm deflection of
@@ -80,13 +90,10 @@ class WagonParameters:
     # The named wedge set (wagon_exudyn.wedge_parameters.WEDGE_SETS) gives angle, friction, control springs and
     # face stiffness: barber_32_5t, a Barber/ASF ride-control bogie of 32.5 t axle load (this wagon: 32.8 t).
     wedge_set: str = "barber_32_5t"
-    # "elastoplastic": stick-slip with sticking stiffness from the detailed model (holds the wagon at rest);
-    # "regularised": tanh(v / v_eps) Coulomb law without state (a viscous damper below v_eps, see
-    # wagon_exudyn.wedge_equivalent); both with the friction coefficients of the detailed wedge's statics.
-    # Default regularised for now: with stick-slip wedges this wagon runs into a lateral limit cycle (carbody
-    # yaw ~0.9 mrad, wheelsets +-2 mm at 50-70 km/h on straight track) that breaks the steady-curving balance
-    # (17 %) and the buff test; its lateral parameters (guesses) need review first.
-    wedge_law: str = "regularised"
+    # "elastoplastic" (stick-slip, as the paper's wedges): sticking stiffness from the detailed model (holds the
+    # wagon at rest); "regularised": tanh(v / v_eps) Coulomb law without state (a viscous damper below v_eps,
+    # see wagon_exudyn.wedge_equivalent); both with the friction coefficients of the detailed wedge's statics.
+    wedge_law: str = "elastoplastic"
     # Rounding of the stick-slip law's friction limits, as a fraction of the friction band at the preload (C1
     # for Newton): 0.005 rounds over 230 N of barber_32_5t's 46 kN band, the force differing from the sharp
     # clip by at most a quarter of that.

@@ -177,12 +177,13 @@ class DetailedWagon(WagonUnit):
 
         pre = self._preloads()
 
-        def spring(b0, b1, point, kt, kr, beta, preload, roll_damping=0.0):
+        def spring(b0, b1, point, kt, kr, beta, preload, roll_damping=0.0, lateral_damping=0.0):
             """b1 above b0; the preload is an offset of the spring in b0's frame (it turns with the bodies)."""
             m0 = mbs.AddMarker(MarkerBodyRigid(bodyNumber=bodies[b0], localPosition=list(point - ref[b0])))
             m1 = mbs.AddMarker(MarkerBodyRigid(bodyNumber=bodies[b1], localPosition=list(point - ref[b1])))
             k, d = _diag6(kt, kr, beta)
             d[3, 3] += roll_damping
+            d[1, 1] += lateral_damping
             offset = [0.0, 0.0, preload / kt[2], 0.0, 0.0, 0.0]
             return mbs.AddObject(RigidBodySpringDamper(markerNumbers=[m0, m1], stiffness=k.tolist(),
                                                        damping=d.tolist(), offset=offset,
@@ -192,7 +193,8 @@ class DetailedWagon(WagonUnit):
         for k, box in enumerate(wf.AXLE_BOXES):
             sf = wf.SIDE_FRAMES[2 * (k // 4) + (k % 2)]
             self.primary_springs.append(spring(box, sf, ref[box], p.primary_stiffness, p.primary_rot_stiffness,
-                                               p.primary_damping_ratio, pre["primary"]))
+                                               p.primary_damping_ratio, pre["primary"],
+                                               lateral_damping=p.primary_lateral_damping))
             ws = wf.WHEELSETS[k // 2]
             mbs.CreateRevoluteJoint(itemNumbers=[bodies[ws], bodies[box]], position=list(ref[box]),
                                     axis=[0.0, 1.0, 0.0], useGlobalFrame=True, show=False)
@@ -487,8 +489,7 @@ class DetailedWagon(WagonUnit):
         that step ran with (the next step advances it before it runs); the same laterally (along the side frame's
         y axis, to the left): ``lateral_stroke`` m, ``lateral_rate`` m/s, ``lateral_friction`` N,
         ``lateral_anchor`` m, ``lateral_slip``."""
-        q, qt = self._body_state()
-        wf.generalized_forces(q, qt, self.time, *self._args(), self._f1, self._wheels_j, self._work_j)
+        self.wheel_forces()           # evaluates the wedges now (output scratch: the solver's stays untouched)
         out, st = self._wedge_out, self._wedge_state
         return {"stroke": out[:, 0].copy(), "rate": out[:, 1].copy(), "friction": out[:, 2].copy(),
                 "anchor": st[:, 0].copy(), "slip": st[:, 1].copy(), "lateral_stroke": out[:, 3].copy(),

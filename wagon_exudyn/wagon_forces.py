@@ -34,8 +34,9 @@ is the displacement of the bolster's material point at the nest relative to the 
 frame's z axis (the columns the wedges slide on), zero in the reference configuration; the friction acts
 along that axis at that point. The same point's displacement along the side frame's y axis is the lateral
 stroke, against which the column faces' lateral friction acts (``lateral_*`` kernels): the lateral damping of
-the secondary suspension; without it the carbody's yaw (body hunting, about 1 Hz) grows from 40 km/h on
-straight track once the stuck wedges lock the bolsters' roll. Exact rigid kinematics: a bogie rolled bodily on
+the secondary suspension. While they stick, the bolster is locked laterally to its side frames and the bogie's
+lateral flexibility is the side frames' swing on the adapters (see ``WagonParameters.primary_stiffness``).
+Exact rigid kinematics: a bogie rolled bodily on
 cant has no stroke (a stroke linearised in the roll, from the bodies' centre heights, reads 1.06 mm at 160 mm
 cant, six times the wedges' 0.17 mm stick range from limit to limit). The stick-slip state ``wedge_state``
 (4, 4) = (anchor [m], slip, lateral anchor [m], lateral slip) is frozen here; :func:`wedge_update` advances it

@@ -134,7 +134,7 @@ def curving():
             w.do_step(0.05)
             o = w.outputs()
             if o["s"] > 300.0:
-                fy.append(w._wheels_j[:, 1].sum())
+                fy.append(w.wheel_forces()[:, 1].sum())   # frame y, to the left
                 yq.append(o["Y_Q"][0])           # 1R: the leading outer wheel (left curve)
             if o["s"] > 360.0:
                 break

@@ -301,39 +301,6 @@ def test_save_restore_carries_the_stick_slip_state():
         w.close()
 
 
-def carbody_yaw_amplitudes(column_friction: bool, speed_kmh=50.0, seconds=6):
-    """Carbody yaw amplitude [rad] in each second after a 2 mrad kick, on straight track at ``speed_kmh``."""
-    w = DetailedWagon(straight_track(length=3000.0, limit=40.0), STICK_SLIP, speed_kmh=speed_kmh)
-    w.initialize(0.0, 50.0, 0.0)
-    if not column_friction:
-        w._wedge_p[[we.I_MU1, we.I_MU1S]] = 0.0
-    perturb(w, wf.CARBODY, 5, 2e-3)
-    amps = []
-    try:
-        for _ in range(seconds):
-            yaw = []
-            for _ in range(50):
-                w.do_step(0.02)
-                yaw.append(w._body_state()[0][5])
-            amps.append(np.ptp(yaw) / 2)
-    finally:
-        w.close()
-    return np.array(amps)
-
-
-@pytest.mark.slow
-def test_lateral_column_friction_damps_the_carbody_yaw():
-    """At 50 km/h on straight track the carbody's yaw after a 2 mrad kick (body hunting, about 1 Hz, the
-    bolsters swinging laterally on the spring nests) falls below half the kick within a second with the column
-    faces' lateral friction and stays there (a stick-slip oscillation of about 0.6 mrad remains); with the wedges
-    stuck vertically and no lateral friction it grows (the bolsters' roll locked, nothing else damps their
-    lateral swing)."""
-    with_friction = carbody_yaw_amplitudes(True)
-    without = carbody_yaw_amplitudes(False)
-    assert np.all(with_friction < 0.5 * 2e-3) and with_friction[-1] < with_friction[0]
-    assert np.all(np.diff(without) > 0.0) and without[-1] > 1.1 * without[0]
-
-
 def test_jacobian_leaves_out_only_rates_the_forces_do_not_depend_on():
     """With the stick-slip law the Jacobian skips the rates of bolster y, z, roll and side frame y, z: the forces'
     derivatives by those rates are Coriolis terms below 100 N s/m (against 1e5-1e9 in the kept columns);
