@@ -229,7 +229,6 @@ class DetailedWagon(WagonUnit):
         self._misc[:4] = (self.rolling_radius(), RAIL_SPACING, p.coupling_offset,
                           p.coupler_height - p.carbody_cg_height)
         self._misc[wf.MISC.index("spin_solve")] = 1.0
-        self._misc[wf.MISC.index("spin_solve_jacobian")] = 0.0
         self._frame = np.array([0.0, float(s0), float(v0), 0.0])
         self._loads_arr = np.zeros((2, 3, 2))
         self._wheels = np.zeros((8, N_OUT))
@@ -534,15 +533,8 @@ class DetailedWagon(WagonUnit):
         included). The wheelsets' spin is quasi-static, without inertia in the model (as in the LTD core, whose
         vehicles carry no rotating mass), so it holds no energy."""
         v_abs = self._absolute_velocities(q, qt, v_f)
-        om = self._frame_rate(v_f)
         e = 0.5 * float(np.sum(self._mass * np.sum(v_abs ** 2, axis=1)))
-        for b in range(wf.N_BODIES):
-            ax, ay, az = q[6 * b + 3:6 * b + 6]
-            g = wf._gmat(ax, ay)
-            w_abs = g @ qt[6 * b + 3:6 * b + 6] + np.array([0.0, 0.0, om])
-            w_body = wf._rxyz(ax, ay, az).T @ w_abs
-            e += 0.5 * float(np.sum(self._inert[b] * w_body ** 2))
-        return e
+        return e + wf.rotational_energy(q, qt, self._inert, self._frame_rate(v_f))
 
     def motion(self):
         """The carbody's ``time`` s, ``s`` m, ``v`` m/s, ``a`` m/s^2 as in :meth:`outputs`, without the wheel

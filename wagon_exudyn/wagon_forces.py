@@ -74,7 +74,7 @@ FRIC = ("wedge_law", "seat_height", "yaw_torque", "yaw_rate")
 BEARERS = ("k", "preload", "travel", "k_stop", "half_spacing", "plate_height")
 #: Layout of the ``misc`` parameter array.
 MISC = ("r0", "rail_spacing", "coupling_x", "coupling_z", "drive_on", "drive_s0", "drive_t0", "drive_v",
-        "drive_k", "drive_c", "resistance", "spin_solve", "spin_solve_jacobian")
+        "drive_k", "drive_c", "resistance", "spin_solve")
 #: Columns of the ``work`` scratch array: the contact kernel's 10 state columns, then the wheelset's spin
 #: beyond V/r0 from its last spin solve (kept by the Jacobian's finite differences).
 N_WORK = 11
@@ -100,23 +100,9 @@ def _rxyz(ax, ay, az):
 
 
 @numba.njit(cache=True, inline="always")
-def _gmat(ax, ay):
-    """G with omega (frame) = G d(angles)/dt for Rxyz angles: columns e_x, Rx e_y, Rx Ry e_z."""
-    cx, sx, cy, sy = math.cos(ax), math.sin(ax), math.cos(ay), math.sin(ay)
-    g = np.zeros((3, 3))
-    g[0, 0] = 1.0
-    g[1, 1] = cx
-    g[2, 1] = sx
-    g[0, 2] = sy
-    g[1, 2] = -sx * cy
-    g[2, 2] = cx * cy
-    return g
-
-
-@numba.njit(cache=True, inline="always")
 def _add_moment_xyz(f, b, ang, mx, my, mz):
-    """Add a moment (mx, my, mz) (frame axes) on body b to the generalized forces of its angles: G^T m
-    (:func:`_gmat`), without temporary arrays."""
+    """Add a moment (mx, my, mz) (frame axes) on body b to the generalized forces of its angles: G^T m, with G
+    the Rxyz angle-rate matrix of :func:`_omega`, without temporary arrays."""
     cx, sx, cy, sy = math.cos(ang[b, 0]), math.sin(ang[b, 0]), math.cos(ang[b, 1]), math.sin(ang[b, 1])
     f[6 * b + 3] += mx
     f[6 * b + 4] += cx * my + sx * mz
@@ -148,10 +134,27 @@ def _rotate(ax, ay, az, x, y, z):
 
 @numba.njit(cache=True, inline="always")
 def _omega(q, qt, b):
-    """Angular velocity (frame axes) of body b from its Rxyz angle rates: G d(angles)/dt (:func:`_gmat`)."""
+    """Angular velocity (frame axes) of body b from its Rxyz angle rates: G d(angles)/dt, G's columns e_x,
+    Rx e_y and Rx Ry e_z."""
     cx, sx, cy, sy = math.cos(q[6 * b + 3]), math.sin(q[6 * b + 3]), math.cos(q[6 * b + 4]), math.sin(q[6 * b + 4])
     a0, a1, a2 = qt[6 * b + 3], qt[6 * b + 4], qt[6 * b + 5]
     return a0 + sy * a2, cx * a1 - sx * cy * a2, sx * a1 + cx * cy * a2
+
+
+@numba.njit(cache=True)
+def rotational_energy(q, qt, inertia, frame_rate):
+    """Rotational kinetic energy [J] of the bodies: 1/2 w_b^T I w_b with w_b the absolute angular velocity in
+    body axes (the Rxyz angle rates plus the frame's rate of turn ``frame_rate`` [rad/s] about z) and
+    ``inertia`` (n, 3) the principal inertias [kg m^2]."""
+    e = 0.0
+    for b in range(inertia.shape[0]):
+        w0, w1, w2 = _omega(q, qt, b)
+        w2 += frame_rate
+        a = _rxyz(q[6 * b + 3], q[6 * b + 4], q[6 * b + 5])
+        for i in range(3):
+            wb = a[0, i] * w0 + a[1, i] * w1 + a[2, i] * w2         # R^T w: body axes
+            e += 0.5 * inertia[b, i] * wb * wb
+    return e
 
 
 @numba.njit(cache=True)
@@ -366,8 +369,9 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
     # V/r0 (the first exact while the creep is linear; tested: under 1 % of the moment at V/r0 left in a
     # strongly perturbed state). Always from V/r0 and a fixed number: with a start from the last
     # evaluation's spin, or a tolerance test, the forces depend on the history of Newton's iterations or jump,
-    # and Newton stalls (a start on a canted R 200 m curve failed). The Jacobian's finite differences keep the
-    # base evaluation's spin (misc spin_solve_jacobian = 0), so that the forces they difference are smooth.
+    # and Newton stalls (a start on a canted R 200 m curve failed). The Jacobian's finite differences solve the
+    # spin too: with it frozen at the base evaluation's, Newton missed the spin's share of the stiffness and took
+    # 3 iterations a step instead of 2 in the R 200 m curve (benchmarks/wagon.py: 0.18 s/s instead of 0.23).
     # axle[:, 3] spin in the rows, [:, 4] its moment; [:, 5] the previous spin's moment, and the step to it
     contact_forces(values, slopes, y0, dy, side, work, cparams, wheels)
     _axle_moments(wheels, axle, 4)
@@ -511,8 +515,6 @@ def jacobian(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, ca
     generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, cant, values, slopes,
                        y0, dy, side, cparams, fric, wedge, wedge_state, wedge_out, bearers, misc, loads_t0, loads,
                        f0, wheels, work)
-    solve = misc[11]
-    misc[11] = misc[12]
     for which in range(2):
         for c in (cols if which == 0 else vcols):
             if which == 0:
@@ -533,4 +535,3 @@ def jacobian(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, ca
                 q[c] = old
             else:
                 qt[c] = old
-    misc[11] = solve

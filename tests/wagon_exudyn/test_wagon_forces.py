@@ -137,8 +137,8 @@ def test_dalembert_force_of_a_body_carried_by_the_frame_on_the_arc():
 
 
 def test_jacobian_against_central_differences(wagon):
-    """The element's Jacobian: forward differences with the wheelsets' spins frozen at the base evaluation's
-    (documented in wagon_forces) against central differences of the same frozen-spin forces."""
+    """The element's Jacobian (forward differences, the wheelsets' spins solved in each) against central
+    differences of the forces."""
     q, qt = _state(wagon)
     t = wagon.time
     args = wagon._args()
@@ -147,13 +147,7 @@ def test_jacobian_against_central_differences(wagon):
     scratch = (np.zeros(n), np.zeros(n), np.zeros((8, 12)), np.zeros((8, wf.N_WORK)))
     wf.jacobian(q.copy(), qt.copy(), t, *args, wagon._cols, wagon._vcols, 1.0, 0.0, jac, *scratch)
     f_p, f_m = np.zeros(n), np.zeros(n)
-    misc = wagon._misc
-    solve = wf.MISC.index("spin_solve")
-    misc[solve] = 0.0                   # scratch[3] holds the base evaluation's spins: keep them
-    try:
-        _central_columns(wagon, q, qt, t, args, jac, scratch, f_p, f_m, n)
-    finally:
-        misc[solve] = 1.0
+    _central_columns(wagon, q, qt, t, args, jac, scratch, f_p, f_m, n)
 
 
 def _central_columns(wagon, q, qt, t, args, jac, scratch, f_p, f_m, n):
@@ -166,3 +160,23 @@ def _central_columns(wagon, q, qt, t, args, jac, scratch, f_p, f_m, n):
         ref = -(f_p - f_m) / (2 * h)
         scale = max(np.max(np.abs(ref)), 1.0)
         assert np.max(np.abs(jac[:, c] - ref)) < 2e-2 * scale, c
+
+
+def test_rotational_energy_matches_rotation_matrix_rates():
+    """The compiled rotational energy against an independent one: the angular velocity from the rate of the
+    rotation matrices (scipy, R = Rx Ry Rz, central differences) plus the frame's turn, in body axes."""
+    rng = np.random.default_rng(7)
+    n = 5
+    q, qt = rng.normal(0.0, 0.3, 6 * n), rng.normal(0.0, 0.5, 6 * n)
+    inertia = rng.uniform(10.0, 1e3, (n, 3))
+    frame_rate, h = 0.04, 1e-6
+    ref = 0.0
+    for b in range(n):
+        ang, rate = q[6 * b + 3:6 * b + 6], qt[6 * b + 3:6 * b + 6]
+        r = Rotation.from_euler("XYZ", ang).as_matrix()
+        dr = (Rotation.from_euler("XYZ", ang + h * rate).as_matrix()
+              - Rotation.from_euler("XYZ", ang - h * rate).as_matrix()) / (2 * h)
+        w = dr @ r.T                                       # skew(omega), frame axes
+        omega = np.array([w[2, 1], w[0, 2], w[1, 0]]) + [0.0, 0.0, frame_rate]
+        ref += 0.5 * np.sum(inertia[b] * (r.T @ omega) ** 2)
+    assert wf.rotational_energy(q, qt, inertia, frame_rate) == pytest.approx(ref, rel=1e-8)
