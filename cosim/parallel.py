@@ -7,10 +7,12 @@ run in N processes, one per core of an N-core machine, and the main process comp
 Exudyn holds the GIL while it solves, so threads cannot run two wagons at once; processes can. A
 :class:`ProcessUnit` has the interface of a :class:`wagon_exudyn.unit.WagonUnit` and forwards every call over a
 pipe to the real unit in a child process. :meth:`ProcessUnit.start_step` sends the step and returns at once,
-:meth:`ProcessUnit.finish_step` waits for it, which lets the master overlap the units (a pipe round trip costs
-about 0.1 ms, see reference/FACTS.md). Per macro-step only small messages cross the pipe: the load
-polynomials as floats one way, the carbody's motion (:meth:`~wagon_exudyn.unit.WagonUnit.motion`) the other;
-the full outputs are fetched when asked for (at output instants).
+:meth:`ProcessUnit.finish_step` waits for it, which lets the master overlap the units. Per macro-step only
+the load polynomials (12 floats) go one way and the carbody's motion
+(:meth:`~wagon_exudyn.unit.WagonUnit.motion`) the other: in shared memory (:mod:`cosim.exchange`) for a forked
+process, since a pipe round trip between the two CPUs of reference/FACTS.md costs about 145 us, as much as the
+wagon's macro-step; over the pipe for a spawned one. Every other call, an error and the end of the process go
+over the pipe; the full outputs are fetched when asked for (at output instants).
 
 Start-up overlaps too: the constructor starts the child and returns, :meth:`ProcessUnit.initialize` sends its
 call without waiting, so the processes of several wagons import, build their models and initialise at the
@@ -19,57 +21,52 @@ same time; a reply is awaited only when its result is needed.
 from __future__ import annotations
 
 import multiprocessing as mp
-import os
 import sys
 import threading
-import time
 import traceback
 
 import numpy as np
 
+from cosim import exchange
 from cosim.errors import CosimError
 from wagon_exudyn.unit import CarbodyMotion
 
 
-#: How long [s] a wagon process polls for the next call before it blocks (see :func:`_await`).
-POLL_TIME = 2e-3
+def _failure(exc, unit) -> tuple:
+    """The error message of a failed call: the exception, its traceback, and the wagon's time [s] (or None)."""
+    return ("error", exc, traceback.format_exc(), getattr(unit, "time", None))
 
 
-def _await(conn, poll_time: float | None = None):
-    """Wait for the next call: poll, yielding the CPU to any other runnable task, for up to ``poll_time``
-    (default :data:`POLL_TIME`), then block.
-
-    A process blocked in a read on another CPU is woken through that (virtual) CPU's idle state: on the
-    2-core virtual machine of reference/FACTS.md a pipe round trip between CPUs took 145 us (16 us on one
-    CPU), as long as a wagon's macro-step of 1 ms (about 120 us). Polling keeps the wagon's CPU awake for the
-    gap until the main process's next step (tens of us): two wagons in parallel went from about 540 to 300 us
-    a macro-step. Yielding in the loop lets any other process that wants this CPU run first, so the poll
-    takes only time nobody else uses. The main process does not poll: it computes (the LTD core, its own
-    wagon) while the wagon processes step.
-    """
-    if conn.poll():
-        return
-    deadline = time.perf_counter() + (POLL_TIME if poll_time is None else poll_time)
-    while time.perf_counter() < deadline:
-        os.sched_yield()
-        if conn.poll():
-            return
-
-
-def _serve(conn, factory, index, scenario_data, parent_end=None):
-    """Child process: build the unit and answer calls, in order, until told to close."""
+def _serve(conn, factory, index, scenario_data, parent_end=None, channel=None):
+    """Child process: build the unit and answer calls, in order, until told to close: steps posted in the
+    shared ``channel`` (a forked child), every other call over the pipe."""
     from scenarios.loader import scenario_from_dict
     if parent_end is not None:        # a forked child inherits the parent's end too: close it, it is not ours
         parent_end.close()
+    unit = None
     try:
         unit = factory(index, scenario_from_dict(scenario_data))
         conn.send(("ok", unit.step_size))
     except BaseException as exc:
-        conn.send(("error", exc, traceback.format_exc()))
+        conn.send(_failure(exc, unit))
         return
+    requested = channel.requested if channel is not None else _never
+    wait = exchange.Waiter()
     while True:
-        _await(conn)
-        method, args = conn.recv()
+        if wait(requested, conn):
+            h, loads = channel.request()
+            try:
+                unit.set_coupler_loads(*exchange.loads_from_floats(loads))
+                unit.do_step(h)
+                channel.answer(unit.motion())
+            except BaseException as exc:
+                channel.skip()                    # served, unanswered: the error goes over the pipe
+                _send_failure(conn, exc, unit)
+            continue
+        try:
+            method, args = conn.recv()
+        except EOFError:                          # the main process has gone: nobody to answer
+            return
         try:
             if method == "do_step":               # loads and step in one message: one round trip a step
                 h, front, rear = args
@@ -83,10 +80,18 @@ def _serve(conn, factory, index, scenario_data, parent_end=None):
             if method == "close":
                 return
         except BaseException as exc:
-            try:
-                conn.send(("error", exc, traceback.format_exc()))
-            except Exception:
-                conn.send(("error", RuntimeError(repr(exc)), traceback.format_exc()))
+            _send_failure(conn, exc, unit)
+
+
+def _never() -> bool:
+    return False
+
+
+def _send_failure(conn, exc, unit):
+    try:
+        conn.send(_failure(exc, unit))
+    except Exception:                 # an exception that does not pickle: its text
+        conn.send(_failure(RuntimeError(repr(exc)), unit))
 
 
 def _plain(c):
@@ -125,7 +130,9 @@ class ProcessUnit:
         method = start_method()
         ctx = mp.get_context(method)
         self._conn, child = ctx.Pipe()
-        args = (child, factory, index, scenario.data) + ((self._conn,) if method == "fork" else ())
+        # steps through shared memory need a forked child (it inherits the mapping)
+        self._channel = exchange.StepChannel() if method == "fork" and exchange.usable() else None
+        args = (child, factory, index, scenario.data) + ((self._conn, self._channel) if method == "fork" else ())
         self._proc = ctx.Process(target=_serve, args=args, daemon=True, name=f"wagon-{index}")
         self._proc.start()
         child.close()           # only the child holds its end: a child that dies shows as EOF, not a hang
@@ -136,13 +143,22 @@ class ProcessUnit:
         self._outputs = None
         self._loads = (None, None)
         self._stepping = False
+        self._shared_step = False         # the step under way was posted in shared memory
+        self._wait = exchange.Waiter()
+        self._time = None                 # the wagon's time [s] as last seen (for error messages)
 
     # ---- the pipe ----------------------------------------------------------------------------------------
+    def _where(self, what, t=None) -> str:
+        t = self._time if t is None else t
+        return f"the wagon at vehicle {self.index}, during {what}" + ("" if t is None else f" from t = {t:.4f} s")
+
     def _died(self, what):
         self._proc.join(1.0)
         self._pending.clear()
+        self._shared_step = False
         return CosimError(f"the process of the wagon at vehicle {self.index} ended unexpectedly during {what} "
-                          f"(exit code {self._proc.exitcode})")
+                          f"(exit code {self._proc.exitcode})" + ("" if self._time is None else
+                                                                   f", in the step from t = {self._time:.4f} s"))
 
     def _reply(self):
         what = self._pending.pop(0)
@@ -151,8 +167,12 @@ class ProcessUnit:
         except (EOFError, OSError):
             raise self._died(what) from None
         if msg[0] == "error":
-            raise type(msg[1])(f"{msg[1]} (in the process of the wagon at vehicle {self.index}, during {what})") \
-                if isinstance(msg[1], ValueError) else msg[1]
+            exc, trace, t = msg[1], msg[2], msg[3]
+            where = self._where(what, t)
+            if isinstance(exc, ValueError):
+                exc = type(exc)(f"{exc} (in the process of {where})")
+            exc.add_note(f"in the process of {where}; its traceback:\n{trace}")
+            raise exc
         if what == "starting":
             self._step_size = msg[1]
         return msg[1]
@@ -200,12 +220,31 @@ class ProcessUnit:
     def start_step(self, h):
         front, rear = self._loads
         self._loads = (None, None)
-        self._post("do_step", h, front, rear)
+        flat = None if self._channel is None or front is None else exchange.loads_as_floats(front, rear)
+        if flat is None:
+            self._post("do_step", h, front, rear)
+        else:
+            if self._pending:
+                self._drain()
+            if self._stepping:
+                raise CosimError(f"wagon process {self.index}: do_step called while a step is under way")
+            self._channel.post(h, flat)
+            self._pending.append("do_step")
+            self._shared_step = True
         self._stepping = True
 
     def finish_step(self):
         self._stepping = False
-        self._motion = CarbodyMotion(*self._drain())
+        if self._shared_step:
+            self._shared_step = False
+            if not self._wait(self._channel.answered, self._conn):
+                self._drain()             # the error (raised) or the end of the process
+                raise CosimError(f"the process of {self._where('do_step')} answered out of turn")
+            self._pending.pop()
+            self._motion = CarbodyMotion(*self._channel.reply())
+        else:
+            self._motion = CarbodyMotion(*self._drain())
+        self._time = self._motion.time
         self._outputs = None
 
     def do_step(self, h):
@@ -215,6 +254,7 @@ class ProcessUnit:
     def motion(self):
         if self._motion is None:
             self._motion = CarbodyMotion(*self._call("motion"))
+            self._time = self._motion.time
         return self._motion
 
     def outputs(self):
@@ -233,6 +273,9 @@ class ProcessUnit:
         self._motion = self._outputs = None
 
     def close(self):
+        if self._shared_step:            # a step under way: its answer, in shared memory, is not awaited
+            self._pending.remove("do_step")
+            self._shared_step = False
         if self._proc.is_alive():
             try:
                 self._stepping = False
@@ -242,3 +285,6 @@ class ProcessUnit:
             self._proc.join(5.0)
             if self._proc.is_alive():
                 self._proc.terminate()
+        if self._channel is not None:
+            self._channel.close()
+            self._channel = None

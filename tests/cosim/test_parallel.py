@@ -3,29 +3,11 @@ import os
 
 import pytest
 
+from cosim import exchange
 from cosim.errors import CosimError
 from cosim.parallel import ProcessUnit
 from cosim.simulation import WAGON_MODELS
 from scenarios.loader import load_scenario
-
-
-def _dies_on_step(index, scenario):
-    """A stand-in whose process ends without a word at its first step (a crash in compiled code)."""
-    unit = WAGON_MODELS["standin"](index, scenario)
-    unit.do_step = lambda h: os._exit(3)
-    return unit
-
-
-def test_a_wagon_process_that_dies_raises_instead_of_hanging():
-    sc = load_scenario("benchmark-curved")
-    u = ProcessUnit(_dies_on_step, 3, sc)
-    try:
-        u.initialize(0.0, 3000.0, 0.0)
-        assert u.motion().s == pytest.approx(3000.0)
-        with pytest.raises(CosimError, match="vehicle 3 ended unexpectedly during do_step .exit code 3"):
-            u.do_step(sc.dt)
-    finally:
-        u.close()
 
 
 def test_fork_only_where_it_is_safe():
@@ -67,6 +49,96 @@ def test_process_unit_motion_outputs_and_state_agree_with_the_unit():
         for u, st in zip((local, remote), saved):
             u.set_state(st)
         assert remote.motion() == local.motion() and remote.motion().time == pytest.approx(6e-3)
+    finally:
+        local.close()
+        remote.close()
+
+
+def _raises_at_third_step(index, scenario):
+    """A stand-in whose third step fails with a model error (as a wagon that derails would)."""
+    from ltd_core.errors import ModelError
+    unit = WAGON_MODELS["standin"](index, scenario)
+    step = unit.do_step
+
+    def do_step(h):
+        if unit.time > 1.5 * h:
+            raise ModelError("wheel 3L: Y/Q 1.3 exceeds the Nadal limit 0.8")
+        step(h)
+    unit.do_step = do_step
+    return unit
+
+
+_LOADS = (((1e5, 0.0), (2e4, 0.0), (0.0, 0.0)), ((-5e4, 0.0), (0.0, 0.0), (0.0, 0.0)))
+
+
+def test_a_step_that_fails_in_the_wagon_process_names_vehicle_time_and_message():
+    """Steps posted in shared memory: the child's error comes back over the pipe with the wagon's vehicle and
+    time, the process goes on answering, and nothing hangs."""
+    from ltd_core.errors import ModelError
+    sc = load_scenario("benchmark-curved")
+    u = ProcessUnit(_raises_at_third_step, 3, sc)
+    try:
+        u.initialize(0.0, 3000.0, 2.0)
+        for _ in range(2):
+            u.set_coupler_loads(*_LOADS)
+            u.do_step(2e-3)
+        u.set_coupler_loads(*_LOADS)
+        with pytest.raises(ModelError, match=r"Nadal limit 0\.8 \(in the process of the wagon at vehicle 3, "
+                                             r"during do_step from t = 0\.0040 s\)"):
+            u.do_step(2e-3)
+        assert u.motion().time == pytest.approx(4e-3)        # the process still answers
+    finally:
+        u.close()
+    assert not u._proc.is_alive()
+
+
+def _dies_on_second_step(index, scenario):
+    """A stand-in whose process ends without a word at its second step (a crash in compiled code)."""
+    unit = WAGON_MODELS["standin"](index, scenario)
+    step = unit.do_step
+    unit.do_step = lambda h: os._exit(3) if unit.time > 0.5 * h else step(h)
+    return unit
+
+
+@pytest.mark.parametrize("shared", [False, True], ids=["pipe", "shared-memory"])
+def test_a_wagon_process_that_dies_raises_with_its_time_instead_of_hanging(shared):
+    """Steps with the master's loads go through shared memory, steps without loads over the pipe: either way
+    the end of the process is reported with the step's start time."""
+    sc = load_scenario("benchmark-curved")
+    u = ProcessUnit(_dies_on_second_step, 3, sc)
+    try:
+        u.initialize(0.0, 3000.0, 2.0)
+        assert u.motion().s == pytest.approx(3000.0)
+        for k in range(2):
+            if shared:
+                u.set_coupler_loads(*_LOADS)
+            if k == 0:
+                u.do_step(2e-3)
+        with pytest.raises(CosimError, match=r"vehicle 3 ended unexpectedly during do_step \(exit code 3\), "
+                                             r"in the step from t = 0\.0020 s"):
+            u.do_step(2e-3)
+    finally:
+        u.close()
+
+
+def test_steps_go_through_shared_memory_in_a_forked_process_and_other_loads_over_the_pipe():
+    """The master's loads (tuples of floats) are posted in shared memory, bit for bit; any other form (arrays,
+    fewer rows) goes over the pipe; both give the in-process unit's motion."""
+    from cosim.parallel import start_method
+    sc = load_scenario("benchmark-curved")
+    local = WAGON_MODELS["standin"](3, sc)
+    remote = ProcessUnit(WAGON_MODELS["standin"], 3, sc)
+    other = ([[1e5, 0.0]], [[-5e4, 1e3]])
+    try:
+        for u in (local, remote):
+            u.initialize(0.0, 3000.0, 2.0)
+        for loads in (_LOADS, other, _LOADS):
+            for u in (local, remote):
+                u.set_coupler_loads(*loads)
+                u.do_step(2e-3)
+            assert remote.motion() == local.motion()
+        if start_method() == "fork" and exchange.usable():
+            assert remote._channel.sent == 2
     finally:
         local.close()
         remote.close()
