@@ -45,42 +45,29 @@ class _Wagon:
     v0: float = 0.0
     start: object = None        # the unit's start_step (units in other processes) or do_step
     finish: object = None       # the unit's finish_step, or None
-    set_loads: object = None    # the unit's bound methods, looked up once (a macro-step's hot path)
-    read_motion: object = None
 
 
-def _polynomials(c0, c1, c2):
-    """Front and rear load polynomials, each three rows (c0, c1, c2) of (longitudinal, lateral), from the
-    coefficients over the components (front long, front lat, rear long, rear lat)."""
-    return (((c0[0], c0[1]), (c1[0], c1[1]), (c2[0], c2[1])),
-            ((c0[2], c0[3]), (c1[2], c1[3]), (c2[2], c2[3])))
-
-
-def _extrapolated_loads(history, h, order):
-    """Front and rear load polynomials in tau extrapolated from the newest ``order + 1`` values of the force
-    history (fewer at the start), as :func:`_polynomials` gives them. Plain floats, written out per order:
-    a macro-step's hot path."""
-    k = min(order, len(history) - 1)
-    c = history[-1]
-    cl, ct, dl, dt = c
+def _extrapolate_coefficients(history, h, order):
+    """Coefficients ``(c0, c1, c2)`` in tau of the newest value extrapolated from the history, each a tuple over
+    the components of the history's tuples (plain floats: a macro-step's hot path)."""
+    y = history[-(order + 1):]
+    k = len(y) - 1
+    c0 = y[-1]
     if k == 0:
-        zero = (0.0 * cl, 0.0 * ct, 0.0 * dl, 0.0 * dt)
-        return _polynomials(c, zero, zero)
-    bl, bt, el, et = history[-2]
+        zero = tuple(0.0 * c for c in c0)
+        return c0, zero, zero
     if k == 1:
-        return _polynomials(c, ((cl - bl) / h, (ct - bt) / h, (dl - el) / h, (dt - et) / h),
-                            (0.0 * cl, 0.0 * ct, 0.0 * dl, 0.0 * dt))
-    al, at, gl, gt = history[-3]
+        return c0, tuple((c - b) / h for b, c in zip(y[0], c0)), tuple(0.0 * c for c in c0)
     h2, hh = 2 * h, h**2
-    return _polynomials(c, ((3 * cl - 4 * bl + al) / h2, (3 * ct - 4 * bt + at) / h2,
-                            (3 * dl - 4 * el + gl) / h2, (3 * dt - 4 * et + gt) / h2),
-                        ((cl - 2 * bl + al) / hh, (ct - 2 * bt + at) / hh,
-                         (dl - 2 * el + gl) / hh, (dt - 2 * et + gt) / hh))
+    return (c0, tuple((3 * c - 4 * b + a) / h2 for a, b, c in zip(*y)),
+            tuple((c - 2 * b + a) / hh for a, b, c in zip(*y)))
 
 
-def _load_at(loads, h):
-    """The load polynomials' values (front long, front lat, rear long, rear lat) [N] at tau = h."""
-    return tuple(c0 + h * c1 + 0.5 * h * h * c2 for end in loads for c0, c1, c2 in zip(*end))
+def _end_loads(coef):
+    """Front and rear load polynomials, each three rows (c0, c1, c2) of (longitudinal, lateral), as tuples of
+    floats, from the coefficients over the components (front long, front lat, rear long, rear lat)."""
+    c0, c1, c2 = coef
+    return (c0[:2], c1[:2], c2[:2]), (c0[2:], c1[2:], c2[2:])
 
 
 class Master:
@@ -140,14 +127,14 @@ class Master:
         (front longitudinal, front lateral, rear longitudinal, rear lateral) [N]. Plain floats: a hot path."""
         tr = self.train
         force, ex, ey = tr.connection_force_arrays()
+        tb = tr.trk
         s = tr.state.s
         last = s.shape[0] - 1
-        track = self._track
         out = []
         for w in self.wagons:
             i = w.index
-            if track is not None:   # track tangent at the wagon's centre (unit; the Hermite derivative is ~unit)
-                _, _, tx, ty = point_and_tangent(*track, s.item(i))
+            if tb.planar:       # track tangent at the wagon's centre (unit; the Hermite derivative is ~unit)
+                _, _, tx, ty = point_and_tangent(tb.ds, tb.x, tb.y, tb.tx, tb.ty, s.item(i))
                 norm = math.hypot(tx, ty)
                 tx, ty = tx / norm, ty / norm
             else:
@@ -168,8 +155,6 @@ class Master:
     def initialize(self, front_position: float | None = None, speed: float = 0.0, start_time: float = 0.0):
         tr = self.train
         tr.initialize(front_position, speed, start_time)
-        tb = tr.trk
-        self._track = (tb.ds, tb.x, tb.y, tb.tx, tb.ty) if tb.planar else None
         for w in self.wagons:            # units in other processes initialise concurrently
             s, v = float(tr.state.s[w.index]), float(tr.state.v[w.index])
             w.unit.initialize(start_time, s, v)
@@ -179,10 +164,9 @@ class Master:
             w.s0, w.v0 = m.s, m.v
             w.start = getattr(w.unit, "start_step", w.unit.do_step)
             w.finish = getattr(w.unit, "finish_step", None)
-            w.set_loads, w.read_motion = w.unit.set_coupler_loads, w.unit.motion
         for w, f in zip(self.wagons, self._interface_forces()):
             w.forces = [f]
-        self._indices = tuple(w.index for w in self.wagons)
+        self._indices = [w.index for w in self.wagons]
         self._remote = [w for w in self.wagons if w.finish is not None]
         self._local = [w for w in self.wagons if w.finish is None]
         self._prescribe_extrapolated()
@@ -190,24 +174,25 @@ class Master:
 
     def _prescribe_extrapolated(self):
         """LTD prescription from the wagons' motion history (Jacobi, and the first step of any order)."""
-        h, order = self.h, self.extrapolation
         s0, v0, a0, j0 = [], [], [], []
         for w in self.wagons:
             s, v, a = w.motion[-1]
             s0.append(s)
             v0.append(v)
-            a0.append(a if order >= 1 else 0.0)
-            j0.append((a - w.motion[-2][2]) / h if order >= 2 and len(w.motion) >= 2 else 0.0)
+            a0.append(a if self.extrapolation >= 1 else 0.0)
+            if self.extrapolation >= 2 and len(w.motion) >= 2:
+                j0.append((a - w.motion[-2][2]) / self.h)
+            else:
+                j0.append(0.0)
         self.train.set_prescribed_motion(self._indices, s0, v0, a0, j0)
 
     def _prescribe_interpolated(self):
         """LTD prescription: cubic Hermite between each wagon's start (s0, v0) and end (s1, v1) states."""
         h = self.h
-        h3 = h**3
         s0, v0, a0, j0 = [], [], [], []
         for w in self.wagons:
             s1, v1, _ = w.motion[-1]
-            jerk = (6.0 * (w.v0 + v1) * h - 12.0 * (s1 - w.s0)) / h3
+            jerk = (6.0 * (w.v0 + v1) * h - 12.0 * (s1 - w.s0)) / h**3
             s0.append(w.s0)
             v0.append(w.v0)
             a0.append((v1 - w.v0) / h - 0.5 * jerk * h)
@@ -218,8 +203,8 @@ class Master:
         """Set the loads and start every wagon's step: first those in other processes (they run concurrently),
         then those in this process (they step here meanwhile)."""
         h = self.h
-        for w, (front, rear) in zip(self.wagons, loads):
-            w.set_loads(front, rear)
+        for w, c in zip(self.wagons, loads):
+            w.unit.set_coupler_loads(*_end_loads(c))
         for w in self._remote:
             w.start(h)
         for w in self._local:
@@ -235,16 +220,14 @@ class Master:
 
     def _record_wagons(self):
         for w in self.wagons:
-            _, s, v, a = w.read_motion()   # the carbody alone: full outputs are read at output instants only
-            history = w.motion
-            history.append((s, v, a))
-            if len(history) > 3:
-                del history[0]
+            m = w.unit.motion()         # the carbody alone: full outputs are read at output instants only
+            w.motion.append((m.s, m.v, m.a))
+            del w.motion[:-3]
 
     def do_step(self) -> bool:
         """One macro-step. Returns False once the train reached the end of the track."""
         h, order = self.h, self.extrapolation
-        loads = [_extrapolated_loads(w.forces, h, order) for w in self.wagons]
+        loads = [_extrapolate_coefficients(w.forces, h, order) for w in self.wagons]
         if self.order == "jacobi":
             # every unit from the same instant: wagons in their processes while the LTD core steps here
             self._prescribe_extrapolated()
@@ -262,13 +245,14 @@ class Master:
             going = self.train.do_step(h)
             for _ in range(self.iterations):
                 end = self._interface_forces()
-                change = max(abs(e - p) for fe, lo in zip(end, loads) for e, p in zip(fe, _load_at(lo, h)))
+                change = max(abs(e - (c0 + h * c1 + 0.5 * h * h * c2))
+                             for fe, coef in zip(end, loads) for e, c0, c1, c2 in zip(fe, *coef))
                 if change < self.tolerance:
                     break
                 self.iterations_done += 1
                 # redo with forces linear between the macro-step's ends
-                loads = [_polynomials(w.forces[-1], tuple((b - a) / h for a, b in zip(w.forces[-1], fe)),
-                                      tuple(0.0 * a for a in w.forces[-1])) for w, fe in zip(self.wagons, end)]
+                loads = [(w.forces[-1], tuple((b - a) / h for a, b in zip(w.forces[-1], fe)),
+                          tuple(0.0 * a for a in w.forces[-1])) for w, fe in zip(self.wagons, end)]
                 self.train.set_state(saved[0])
                 for w, st in zip(self.wagons, saved[1]):
                     w.unit.set_state(st)
@@ -278,10 +262,8 @@ class Master:
                 self._prescribe_interpolated()
                 going = self.train.do_step(h)
         for w, f in zip(self.wagons, self._interface_forces()):
-            history = w.forces
-            history.append(f)
-            if len(history) > 3:
-                del history[0]
+            w.forces.append(f)
+            del w.forces[:-3]
             w.s0, w.v0 = w.motion[-1][0], w.motion[-1][1]
         return going
 
