@@ -12,12 +12,17 @@ the mixed run with one and with two detailed wagons (sequential, and parallel), 
   would be booked as master overhead.
 - Parallel runs print the whole wall time (process start-up included) and the stepping alone (from after the
   units are initialised, ``Results.attrs["wall_time_s"]``); both ratios are printed.
+- ``master_step_trivial_unit_us`` is a master macro-step with a unit that only counts time (no solver): the
+  master's own cost (its Python and the LTD core's step) apart from what the wagon's presence costs (its
+  ``motion()``, and its step slowed by the interleaved work). The load average is printed at start and end:
+  on the 2-CPU machine of reference/FACTS.md any other busy process skews the parallel figures.
 - The sweep runs 4 cases of the whole window on 1 and on 2 workers. A user's sweep (``--positions 2:52`` over
   a scenario) runs cases of minutes, so per-case start-up weighs less than here.
 
 Run: ``python benchmarks/cosim.py [--wagon detailed|standin] [--window 20] [--macro-step 0.001]``.
 """
 import argparse
+import os
 import pathlib
 import sys
 import tempfile
@@ -27,10 +32,12 @@ _here = pathlib.Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if pathlib.Path(p or ".").resolve() != _here]
 
 import cosim                                        # noqa: E402
+from cosim.master import Master                     # noqa: E402
 from cosim.simulation import WAGON_MODELS           # noqa: E402
 from cosim.sweep import sweep                       # noqa: E402
 from ltd_core.train import LTDTrain                 # noqa: E402
 from scenarios.loader import load_scenario          # noqa: E402
+from wagon_exudyn.unit import CarbodyMotion         # noqa: E402
 
 _recorded = []
 
@@ -72,6 +79,45 @@ def wagon_alone(model, index, sc, window, h, loads=None):
     return wall, motion
 
 
+class _Clock:
+    """A unit without a solver: its carbody runs at constant speed (the master's cost alone)."""
+
+    step_size = 1e-3
+
+    def check_steps(self, h):
+        return round(h / self.step_size)
+
+    def initialize(self, t0, s0, v0):
+        self.t, self.s, self.v = t0, s0, v0
+        return self
+
+    def set_coupler_loads(self, front, rear):
+        self.loads = (front, rear)
+
+    def do_step(self, h):
+        self.t += h
+        self.s += self.v * h
+
+    def motion(self):
+        return CarbodyMotion(self.t, self.s, self.v, 0.0)
+
+    def close(self):
+        pass
+
+
+def master_step_trivial_unit(sc, index, h, n=4000, repeats=5):
+    """Best wall time [s] of one master macro-step (Gauss-Seidel) with a :class:`_Clock` at ``index``."""
+    tr = LTDTrain(sc.consist, sc.track, sc.driver, dt=sc.dt)
+    m = Master(tr, {index: _Clock()}, macro_step=h).initialize(sc.front_position)
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(n):
+            m.do_step()
+        best = min(best, (time.perf_counter() - t0) / n)
+    return best
+
+
 def timed(**kw):
     """Wall time of a run, the part of it from after initialisation, and its results."""
     t0 = time.perf_counter()
@@ -88,6 +134,7 @@ def main():
     sc = load_scenario("benchmark-curved")
     w, h = a.window, a.macro_step
     print(f"# wagon model: {a.wagon}, window {w} s, macro-step {h} s")
+    print(f"load_average_start: {os.getloadavg()[0]:.2f}  # 1-minute load average before the runs")
     warm, _, _ = timed(t_end=sc.output_interval, detailed=[2], wagon=a.wagon, macro_step=h)
     print(f"warm_up_wall_s: {warm:.2f} s  # first mixed run of the process: imports, kernels, contact table")
     ltd, _, _ = timed(t_end=w)
@@ -114,6 +161,10 @@ def main():
     parts = ltd + replay
     print(f"master_overhead_fraction: {(one - parts) / parts:.3f}  # (mixed one - LTD alone - wagon replay) / (LTD + replay)")
     print(f"master_overhead_per_macro_step_us: {(one - parts) / round(w / h) * 1e6:.1f} us")
+    trivial = master_step_trivial_unit(sc, 2, h)
+    print(f"master_step_trivial_unit_us: {trivial * 1e6:.1f} us  # a macro-step with a solver-free unit (the "
+          f"all-simplified run: {ltd / round(w / h) * 1e6:.1f} us a step)")
+    print(f"parallel_two_wagons_per_macro_step_us: {par[2][1] / round(w / h) * 1e6:.1f} us  # stepping alone")
     print(f"parallel_two_wagons_ratio: {par[2][0] / one:.3f}  # two wagons in parallel / one wagon sequential")
     print(f"parallel_two_wagons_stepping_ratio: {par[2][1] / one:.3f}  # the same without process start-up")
     with tempfile.TemporaryDirectory() as d:
@@ -127,6 +178,7 @@ def main():
     print(f"sweep_1_worker_wall_s: {s1:.2f} s  # 4 cases of {w} s")
     print(f"sweep_2_workers_wall_s: {s2:.2f} s")
     print(f"sweep_speedup_2_workers: {s1 / s2:.2f}")
+    print(f"load_average_end: {os.getloadavg()[0]:.2f}")
 
 
 if __name__ == "__main__":
