@@ -117,12 +117,27 @@ def _wagon(args):
     from wagon_exudyn.wagon_run import run_wagon
     sc = _load(args)
     out = Path(args.output or f"{sc.name}-wagon.h5")
-    run = run_wagon(sc.track, args.speed_kmh, args.coupler_force_kn * 1e3, s_start=args.s_start,
-                    s_end=args.s_end, t_end=args.t_end, output_interval=args.output_interval)
+    s_end = sc.track.length - 20.0 if args.s_end is None else args.s_end
+    bar = None
+    if not args.quiet:
+        from tqdm import tqdm
+        bar = tqdm(total=round(s_end - args.s_start), unit="m", desc=out.name)
+
+    def progress(t, s):
+        bar.update(max(0, min(round(s - args.s_start), bar.total) - bar.n))
+    try:
+        run = run_wagon(sc.track, args.speed_kmh, args.coupler_force_kn * 1e3, s_start=args.s_start,
+                        s_end=args.s_end, t_end=args.t_end, output_interval=args.output_interval,
+                        progress=progress if bar is not None else None, on_interrupt="keep")
+    finally:
+        if bar is not None:
+            bar.close()
     write_wagon_run(out, sc, run, speed_kmh=args.speed_kmh, coupler_force=args.coupler_force_kn * 1e3)
     t = run.time[-1] if len(run.time) else 0.0
     print(f"{sc.name}: detailed wagon, {t:.1f} s simulated in {run.wall_time:.1f} s wall "
           f"({run.error or 'completed'}); results in {out}")
+    if run.interrupted:
+        raise KeyboardInterrupt
     if run.error:
         raise SystemExit(1)
 
@@ -204,6 +219,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--t-end", type=float, default=None, help="simulated end time in s")
     s.add_argument("--output-interval", type=float, default=0.02, help="sampling interval in s (default 0.02)")
     s.add_argument("-o", "--output", help="results file (default: <scenario>-wagon.h5)")
+    s.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     s.set_defaults(func=_wagon)
 
     s = sub.add_parser("driver", help="derive a notch schedule from the speed limits (driver model)")

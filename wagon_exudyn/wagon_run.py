@@ -3,7 +3,8 @@
 The wagon is driven by a soft longitudinal spring-damper towards a point moving at the set speed, with an
 optional constant coupler force at both couplers (buff negative) along the chords to identical neighbours.
 Outputs are sampled every ``output_interval``; the derailment monitor (:mod:`wagon_exudyn.indices`) stops
-the run with :class:`ltd_core.errors.InstabilityError`, and the samples up to then are kept.
+the run with :class:`ltd_core.errors.InstabilityError`, and the samples up to then are kept. So does an
+interrupt (Ctrl-C) with ``on_interrupt="keep"`` (the command line's choice: it writes what was run).
 """
 from __future__ import annotations
 
@@ -33,14 +34,20 @@ class WagonRun:
     error: str = ""
     wall_time: float = 0.0
     static_wheel_load: float = 0.0
+    interrupted: bool = False
     parameters: dict = field(default_factory=dict)
 
 
 def run_wagon(track, speed_kmh: float, coupler_force: float = 0.0, s_start: float = 0.0,
               s_end: float | None = None, t_end: float | None = None, output_interval: float = 0.02,
-              parameters=None, contact_table=None, step_size: float = 1e-3, progress=None) -> WagonRun:
+              parameters=None, contact_table=None, step_size: float = 1e-3, progress=None,
+              on_interrupt: str = "raise") -> WagonRun:
     """Run the wagon alone from ``s_start`` until its carbody passes ``s_end`` (default: the track's end minus
-    a wagon length) or ``t_end`` [s]. ``progress(t, s)`` is called after each sample if given."""
+    a wagon length) or ``t_end`` [s]. ``progress(t, s)`` is called after each sample if given. On an interrupt
+    (KeyboardInterrupt) ``on_interrupt="raise"`` re-raises it; ``"keep"`` returns the samples up to then, with
+    ``interrupted`` set and the time in ``error``."""
+    if on_interrupt not in ("raise", "keep"):
+        raise ModelError(f"run_wagon.on_interrupt: {on_interrupt!r} is not allowed; it must be 'raise' or 'keep'")
     if s_end is None:
         s_end = track.length - 20.0
     if not s_end > s_start:
@@ -50,7 +57,7 @@ def run_wagon(track, speed_kmh: float, coupler_force: float = 0.0, s_start: floa
     wagon = DetailedWagon(track, parameters, contact_table, step_size=step_size, speed_kmh=speed_kmh,
                           coupler_force=coupler_force)
     mon = DerailmentMonitor(WHEELS, limit=nadal_limit(mu=wagon.p.friction))
-    rows, times, error = {k: [] for k in SERIES}, [], ""
+    rows, times, error, interrupted = {k: [] for k in SERIES}, [], "", False
     t0 = _time.perf_counter()
     wagon.initialize(0.0, s_start, 0.0)
     try:
@@ -67,9 +74,15 @@ def run_wagon(track, speed_kmh: float, coupler_force: float = 0.0, s_start: floa
                 break
     except InstabilityError as exc:
         error = str(exc)
+    except KeyboardInterrupt:
+        if on_interrupt == "raise":
+            raise
+        interrupted = True
+        error = f"interrupted at t = {times[-1] if times else 0.0:.2f} s"
     finally:
         wagon.close()
     series = {k: np.array(v) for k, v in rows.items()}
     yq2 = sliding_mean(series["s"], series["Y_Q"], 2.0) if times else np.zeros((0, 8))
     return WagonRun(np.array(times), series, yq2, mon.limit, error=error, wall_time=_time.perf_counter() - t0,
-                    static_wheel_load=wagon.p.static_wheel_load, parameters=wagon.p.as_dict())
+                    static_wheel_load=wagon.p.static_wheel_load, parameters=wagon.p.as_dict(),
+                    interrupted=interrupted)

@@ -41,3 +41,43 @@ def test_extreme_buff_derails_with_a_clear_message(tmp_path, capsys):
     import h5py
     with h5py.File(out) as f:
         assert not f.attrs["complete"] and "derailment" in f.attrs["status_message"]
+
+
+def test_interrupted_wagon_command_keeps_what_it_ran(tmp_path, monkeypatch, capsys):
+    """Ctrl-C during ``longtrain wagon``: exit code 130 and a readable file of the samples run so far, marked
+    incomplete with the time of the interrupt."""
+    from wagon_exudyn.wagon import DetailedWagon
+    step = DetailedWagon.do_step
+    calls = {"n": 0}
+
+    def interrupt_at_the_6th(self, h):
+        calls["n"] += 1
+        if calls["n"] == 6:
+            raise KeyboardInterrupt
+        return step(self, h)
+    monkeypatch.setattr(DetailedWagon, "do_step", interrupt_at_the_6th)
+    out = tmp_path / "cut.h5"
+    assert main(["wagon", "benchmark-curved", "--s-start", "4000", "--s-end", "4100", "-q", "-o", str(out)]) == 130
+    assert "interrupted" in capsys.readouterr().err
+    import h5py
+    with h5py.File(out) as f:
+        assert not f.attrs["complete"] and "interrupted at t = 0.10 s" in f.attrs["status_message"]
+    ds = xr.open_dataset(out, engine="h5netcdf", group="detailed/vehicle_0")
+    assert ds["wheel_Q"].shape == (5, 8) and np.all(np.isfinite(ds["wheel_Q"].values))
+    ds.close()
+
+
+def test_run_wagon_reraises_an_interrupt_by_default(monkeypatch):
+    from ltd_core.errors import ModelError
+    from scenarios.loader import load_scenario
+    from wagon_exudyn.wagon_run import run_wagon
+
+    def stop(t, s):
+        raise KeyboardInterrupt
+    track = load_scenario("benchmark-curved").track
+    with pytest.raises(KeyboardInterrupt):
+        run_wagon(track, 60.0, s_start=4000.0, s_end=4010.0, progress=stop)
+    run = run_wagon(track, 60.0, s_start=4000.0, s_end=4010.0, progress=stop, on_interrupt="keep")
+    assert run.interrupted and len(run.time) == 1 and run.error.startswith("interrupted")
+    with pytest.raises(ModelError, match="on_interrupt"):
+        run_wagon(track, 60.0, on_interrupt="ignore")
