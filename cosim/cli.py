@@ -31,7 +31,7 @@ def _run(args):
     sc = _load(args)
     out = Path(args.output or f"{sc.name}.h5")
     res = run(sc, output=out, t_end=args.t_end, progress=not args.quiet, detailed=args.detailed or (),
-              iterations=args.iterations, **_cosim_options(args))
+              iterations=args.iterations, parallel=args.parallel, **_cosim_options(args))
     print(f"{sc.name}: {res.time[-1]:.1f} s simulated in {res.attrs['wall_time_s']:.1f} s wall "
           f"({res.attrs['status_message'] or 'completed'}); results in {out}")
 
@@ -54,7 +54,7 @@ def _sweep(args):
 def _regress(args):
     from cosim.regression import regress
     rows = regress(_load(args), detailed=args.detailed, output_dir=args.output, t_end=args.t_end,
-                   **_cosim_options(args))
+                   parallel=args.parallel, **_cosim_options(args))
     worst = sorted(rows, key=lambda r: -r["max_diff_over_peak"])[:10]
     print(f"{'connection':>12s} {'max |dF| kN':>12s} {'rms kN':>8s} {'max/peak':>9s} {'t s':>8s}  transition")
     for r in worst:
@@ -178,6 +178,10 @@ def build_parser() -> argparse.ArgumentParser:
         s.add_argument("--extrapolation", type=int, default=1, help="extrapolation order 0, 1 or 2")
         s.add_argument("--t-end", type=float, default=None, help="simulated end time in s (default: the scenario's)")
 
+    def parallel_flag(s):
+        s.add_argument("--parallel", action="store_true",
+                       help="step the detailed wagons in parallel processes (the first beside the LTD core)")
+
     s = sub.add_parser("run", help="run a scenario and write an HDF5 results file")
     s.add_argument("scenario", help="scenario name (see `longtrain scenarios`) or path to a TOML file")
     s.add_argument("-o", "--output", help="results file (default: <scenario>.h5)")
@@ -185,6 +189,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--iterations", type=int, default=0, help="coupling iterations per macro-step")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     cosim_flags(s)
+    parallel_flag(s)
     s.set_defaults(func=_run)
 
     s = sub.add_parser("sweep", help="run the scenario once per detailed-wagon position, locally or on dask")
@@ -202,6 +207,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--detailed", required=True, help="vehicle indices of detailed wagons, e.g. 2,26")
     s.add_argument("-o", "--output", default="regression", help="output directory (default: regression)")
     cosim_flags(s)
+    parallel_flag(s)
     s.set_defaults(func=_regress)
 
     s = sub.add_parser("plot", help="plot one or more results files (several: overlays and differences)")

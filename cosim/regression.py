@@ -51,7 +51,7 @@ def regress(scenario, *, detailed, output_dir=None, t_end=None, **options) -> li
     """Run ``scenario`` all-simplified and with ``detailed`` wagons, and compare them (see :func:`compare`).
 
     With ``output_dir`` the two results files (``simplified.h5``, ``mixed.h5``) and ``regression.csv`` are
-    written there. ``options`` go to the mixed run (wagon, macro_step, order, extrapolation).
+    written there. ``options`` go to the mixed run (wagon, macro_step, order, extrapolation, parallel).
     """
     from cosim.simulation import run
     d = pathlib.Path(output_dir) if output_dir is not None else None

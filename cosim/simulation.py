@@ -141,6 +141,7 @@ class Simulation:
         self.scenario = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
         sc = self.scenario
         self.detailed = parse_detailed(detailed)
+        self.parallel = bool(parallel)
         if order not in ORDERS:
             raise CosimError(f"order: {order!r} is not allowed; it must be one of {list(ORDERS)}")
         n = sc.consist.n_vehicles
@@ -271,7 +272,8 @@ class Simulation:
                  "detailed": np.array(self.detailed, dtype=np.int64)}
         if self.master is not None:
             attrs.update({"order": self.master.order, "extrapolation": self.master.extrapolation,
-                          "macro_step": self.master.h})
+                          "macro_step": self.master.h, "iterations": self.master.iterations,
+                          "parallel": self.parallel})
         writer = None
         if output is not None:
             writer = ResultsWriter(output, scenario=sc.data, vehicles=_static_vehicles(sc.consist),

@@ -45,3 +45,18 @@ def test_bad_scenario_exits_1_with_a_clear_line(tmp_path, capsys):
 def test_module_entry_point_runs_as_a_process(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "cosim.cli", "scenarios"], capture_output=True, text=True)
     assert proc.returncode == 0 and "benchmark-curved" in proc.stdout
+
+
+def test_run_parallel_flag_gives_the_sequential_results(tmp_path):
+    """``--parallel`` steps the wagons in their own processes; under Jacobi the results are the sequential
+    run's, bit for bit; the file says how it was run."""
+    files = []
+    for extra in ([], ["--parallel"]):
+        out = tmp_path / f"run{len(extra)}.h5"
+        assert main(["run", "benchmark-curved", "--detailed", "2,26", "--wagon", "standin", "--order", "jacobi",
+                     "--t-end", "1", "-q", "-o", str(out)] + extra) == 0
+        with h5py.File(out) as f:
+            files.append(f["connections/force"][()])
+            assert bool(f.attrs["parallel"]) == bool(extra) and f.attrs["iterations"] == 0
+    assert np.abs(files[0]).max() > 1e3
+    np.testing.assert_array_equal(files[0], files[1])
