@@ -114,10 +114,10 @@ def write_wagon_run(path, sc, run, **attrs):
 
 
 def _wagon(args):
-    from wagon_exudyn.wagon_run import run_wagon
+    from wagon_exudyn.wagon_run import default_s_end, run_wagon
     sc = _load(args)
     out = Path(args.output or f"{sc.name}-wagon.h5")
-    s_end = sc.track.length - 20.0 if args.s_end is None else args.s_end
+    s_end = default_s_end(sc.track) if args.s_end is None else args.s_end
     bar = None
     if not args.quiet:
         from tqdm import tqdm

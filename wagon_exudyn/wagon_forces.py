@@ -76,7 +76,7 @@ BEARERS = ("k", "preload", "travel", "k_stop", "half_spacing", "plate_height")
 MISC = ("r0", "rail_spacing", "coupling_x", "coupling_z", "drive_on", "drive_s0", "drive_t0", "drive_v",
         "drive_k", "drive_c", "resistance", "spin_solve")
 #: Columns of the ``work`` scratch array: the contact kernel's 10 state columns, then the wheelset's spin
-#: beyond V/r0 from its last spin solve (kept by the Jacobian's finite differences).
+#: beyond V/r0 from its last spin solve (the start of an evaluation with ``misc`` spin_solve = 0).
 N_WORK = 11
 #: Secant steps of the spin solve (a fixed number: the forces must be a smooth function of the state).
 N_SPIN_STEPS = 4

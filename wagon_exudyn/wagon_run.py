@@ -38,6 +38,11 @@ class WagonRun:
     parameters: dict = field(default_factory=dict)
 
 
+def default_s_end(track) -> float:
+    """Where a run ends unless told [m]: the track's end minus a wagon length."""
+    return track.length - 20.0
+
+
 def run_wagon(track, speed_kmh: float, coupler_force: float = 0.0, s_start: float = 0.0,
               s_end: float | None = None, t_end: float | None = None, output_interval: float = 0.02,
               parameters=None, contact_table=None, step_size: float = 1e-3, progress=None,
@@ -49,7 +54,7 @@ def run_wagon(track, speed_kmh: float, coupler_force: float = 0.0, s_start: floa
     if on_interrupt not in ("raise", "keep"):
         raise ModelError(f"run_wagon.on_interrupt: {on_interrupt!r} is not allowed; it must be 'raise' or 'keep'")
     if s_end is None:
-        s_end = track.length - 20.0
+        s_end = default_s_end(track)
     if not s_end > s_start:
         raise ModelError(f"run_wagon.s_end: {s_end} m is not allowed; it must be > s_start = {s_start} m")
     if not output_interval > 0:

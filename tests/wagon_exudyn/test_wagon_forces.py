@@ -147,10 +147,6 @@ def test_jacobian_against_central_differences(wagon):
     scratch = (np.zeros(n), np.zeros(n), np.zeros((8, 12)), np.zeros((8, wf.N_WORK)))
     wf.jacobian(q.copy(), qt.copy(), t, *args, wagon._cols, wagon._vcols, 1.0, 0.0, jac, *scratch)
     f_p, f_m = np.zeros(n), np.zeros(n)
-    _central_columns(wagon, q, qt, t, args, jac, scratch, f_p, f_m, n)
-
-
-def _central_columns(wagon, q, qt, t, args, jac, scratch, f_p, f_m, n):
     for c in wagon._cols[::5]:
         dq = np.zeros(n)
         h = 1e-7
