@@ -9,7 +9,9 @@ the mixed run with one and with two detailed wagons (sequential, and parallel), 
 - The parts of the master overhead are the LTD core alone and the wagon alone *replaying the coupler loads it
   saw in the mixed run*: the same inputs, so the same trajectory to the bit (checked), hence the same work for
   the solver. The wagon alone at rest (also printed) does less work (no creep, no suspension motion), which
-  would be booked as master overhead.
+  would be booked as master overhead. The replay feeds the loads through the wagon's bound input buffer (as
+  the master does); the LTD core alone, the replay and the mixed run with one wagon are each the best of
+  ``--repeats`` runs (the spread between runs on the virtual machine is 5-10 %, about the whole budget).
 - Parallel runs print the whole wall time (process start-up included) and the stepping alone (from after the
   units are initialised, ``Results.attrs["wall_time_s"]``); both ratios are printed.
 - ``master_step_trivial_unit_us`` is a master macro-step with a unit that only counts time (no solver): the
@@ -19,7 +21,7 @@ the mixed run with one and with two detailed wagons (sequential, and parallel), 
 - The sweep runs 4 cases of the whole window on 1 and on 2 workers. A user's sweep (``--positions 2:52`` over
   a scenario) runs cases of minutes, so per-case start-up weighs less than here.
 
-Run: ``python benchmarks/cosim.py [--wagon detailed|standin] [--window 20] [--macro-step 0.001]``.
+Run: ``python benchmarks/cosim.py [--wagon detailed|standin] [--window 20] [--macro-step 0.001] [--repeats 3]``.
 """
 import argparse
 import os
@@ -27,6 +29,8 @@ import pathlib
 import sys
 import tempfile
 import time
+
+import numpy as np
 
 _here = pathlib.Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if pathlib.Path(p or ".").resolve() != _here]
@@ -43,14 +47,15 @@ _recorded = []
 
 
 def _recording(index, scenario):
-    """The benchmark's wagon model, recording the coupler loads the master gives it (for the replay)."""
+    """The benchmark's wagon model, recording the coupler loads of each step (for the replay)."""
     unit = WAGON_MODELS[_recording.model](index, scenario)
-    set_loads = unit.set_coupler_loads
+    step = unit.do_step
 
-    def record(front, rear):
-        _recorded.append((front, rear))
-        set_loads(front, rear)
-    unit.set_coupler_loads = record
+    def record(h):
+        loads = unit.loads.input if unit.loads.input is not None else unit.loads.coef
+        _recorded.append(loads.copy())
+        step(h)
+    unit.do_step = record
     return unit
 
 
@@ -69,9 +74,12 @@ def wagon_alone(model, index, sc, window, h, loads=None):
     if loads is None:
         for _ in range(round(window / h)):
             unit.do_step(h)
-    else:
-        for front, rear in loads:
-            unit.set_coupler_loads(front, rear)
+    else:                        # fed the cheapest way a unit can be fed: through its bound input buffer
+        buffer = np.zeros((2, 3, 2))
+        unit.bind_coupler_loads(buffer)
+        t0 = time.perf_counter()
+        for c in loads:
+            buffer[...] = c
             unit.do_step(h)
     wall = time.perf_counter() - t0
     motion = unit.motion()
@@ -125,11 +133,19 @@ def timed(**kw):
     return time.perf_counter() - t0, res.attrs["wall_time_s"], res
 
 
+def best(f, repeats):
+    """The least of ``repeats`` wall times of ``f()`` (which returns its wall time first): the figure least
+    disturbed by the rest of the (virtual) machine."""
+    results = [f() for _ in range(repeats)]
+    return min(results, key=lambda r: r[0])
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--wagon", default="detailed")
     ap.add_argument("--window", type=float, default=20.0)
     ap.add_argument("--macro-step", type=float, default=0.001)
+    ap.add_argument("--repeats", type=int, default=3, help="runs of each part of the master overhead (best kept)")
     a = ap.parse_args()
     sc = load_scenario("benchmark-curved")
     w, h = a.window, a.macro_step
@@ -137,19 +153,21 @@ def main():
     print(f"load_average_start: {os.getloadavg()[0]:.2f}  # 1-minute load average before the runs")
     warm, _, _ = timed(t_end=sc.output_interval, detailed=[2], wagon=a.wagon, macro_step=h)
     print(f"warm_up_wall_s: {warm:.2f} s  # first mixed run of the process: imports, kernels, contact table")
-    ltd, _, _ = timed(t_end=w)
-    print(f"all_simplified_wall_s: {ltd:.2f} s")
+    ltd = best(lambda: timed(t_end=w), a.repeats)[0]
+    print(f"all_simplified_wall_s: {ltd:.3f} s")
     alone = {i: wagon_alone(a.wagon, i, sc, w, h)[0] for i in (2, 26)}
     for i, t in alone.items():
         print(f"wagon_{i}_alone_wall_s: {t:.2f} s  # at rest, no coupler loads")
     _recorded.clear()
     _recording.model = a.wagon
-    one, _, one_res = timed(t_end=w, detailed=[2], wagon=_recording, macro_step=h)
-    print(f"mixed_one_sequential_wall_s: {one:.2f} s")
-    replay, motion = wagon_alone(a.wagon, 2, sc, w, h, loads=list(_recorded))
+    _, _, one_res = timed(t_end=w, detailed=[2], wagon=_recording, macro_step=h)    # records the loads
+    recorded = list(_recorded)
+    one = best(lambda: timed(t_end=w, detailed=[2], wagon=a.wagon, macro_step=h), a.repeats)[0]
+    print(f"mixed_one_sequential_wall_s: {one:.2f} s  # best of {a.repeats}")
+    replay, motion = best(lambda: wagon_alone(a.wagon, 2, sc, w, h, loads=recorded), a.repeats)
     same = motion.s == one_res.groups["detailed/vehicle_2"]["carbody_position"][-1]
     print(f"wagon_2_replay_wall_s: {replay:.2f} s  # alone, driven by the coupler loads it saw in the mixed run "
-          f"({'the same' if same else 'NOT the same'} end position, bit for bit)")
+          f"({'the same' if same else 'NOT the same'} end position, bit for bit; best of {a.repeats})")
     two, _, _ = timed(t_end=w, detailed=[2, 26], wagon=a.wagon, macro_step=h)
     print(f"mixed_two_sequential_wall_s: {two:.2f} s")
     par = {}

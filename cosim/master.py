@@ -19,55 +19,37 @@ at 20 m/s gives a false force of about k v H / 2 (see DESIGN.md).
 The work done by the connection forces on each detailed wagon is accounted on both sides (in the LTD core on
 the prescribed vehicle, in the wagon on its coupling points); their difference is the energy the coupling
 created or destroyed, reported as the coupling error of the run.
+
+A macro-step's arithmetic (prescription, the LTD core's steps, interface forces, extrapolation) is one call of
+compiled code, :func:`cosim.master_kernel.exchange_step`, on arrays this class keeps; the wagon units read
+their coupler loads from rows of the master's load array (``bind_coupler_loads``), so that the Python of a
+macro-step is the units' steps and the reading of their motion. Units without ``bind_coupler_loads`` get
+``set_coupler_loads`` each step.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from cosim import master_kernel as mk
 from cosim.errors import CosimError
-from ltd_core.track_interp import point_and_tangent
+from cosim.exchange import loads_from_floats
+from ltd_core.integrator import OK
 
 ORDERS = ("gauss-seidel", "jacobi")
+#: Macro-step boundaries kept in the histories (order 2 extrapolation needs three).
+DEPTH = 3
 
 
 @dataclass
 class _Wagon:
     index: int
     unit: object
-    # history at macro-step boundaries, newest last: (s, v, a) of the carbody, and the interface forces as
-    # (front longitudinal, front lateral, rear longitudinal, rear lateral) [N] in the wagon's track frame
-    motion: list
-    forces: list
-    s0: float = 0.0
-    v0: float = 0.0
     start: object = None        # the unit's start_step (units in other processes) or do_step
     finish: object = None       # the unit's finish_step, or None
-
-
-def _extrapolate_coefficients(history, h, order):
-    """Coefficients ``(c0, c1, c2)`` in tau of the newest value extrapolated from the history, each a tuple over
-    the components of the history's tuples (plain floats: a macro-step's hot path)."""
-    y = history[-(order + 1):]
-    k = len(y) - 1
-    c0 = y[-1]
-    if k == 0:
-        zero = tuple(0.0 * c for c in c0)
-        return c0, zero, zero
-    if k == 1:
-        return c0, tuple((c - b) / h for b, c in zip(y[0], c0)), tuple(0.0 * c for c in c0)
-    h2, hh = 2 * h, h**2
-    return (c0, tuple((3 * c - 4 * b + a) / h2 for a, b, c in zip(*y)),
-            tuple((c - 2 * b + a) / hh for a, b, c in zip(*y)))
-
-
-def _end_loads(coef):
-    """Front and rear load polynomials, each three rows (c0, c1, c2) of (longitudinal, lateral), as tuples of
-    floats, from the coefficients over the components (front long, front lat, rear long, rear lat)."""
-    c0, c1, c2 = coef
-    return (c0[:2], c1[:2], c2[:2]), (c0[2:], c1[2:], c2[2:])
+    loads: object = None        # the unit's row of the master's load array
+    bound: bool = False         # the unit reads its loads from that row itself (bind_coupler_loads)
 
 
 class Master:
@@ -118,38 +100,8 @@ class Master:
         self.train, self.h = train, float(macro_step)
         self.order, self.extrapolation = order, int(extrapolation)
         self.iterations, self.tolerance = iterations, float(tolerance)
-        self.wagons = [_Wagon(int(i), u, [], []) for i, u in sorted(units.items())]
+        self.wagons = [_Wagon(int(i), u) for i, u in sorted(units.items())]
         self.iterations_done = 0
-
-    # ---- geometry of the interface -----------------------------------------------------------------------
-    def _interface_forces(self):
-        """Coupler forces on each wagon in its track frame, per wagon (in self.wagons' order) a tuple
-        (front longitudinal, front lateral, rear longitudinal, rear lateral) [N]. Plain floats: a hot path."""
-        tr = self.train
-        force, ex, ey = tr.connection_force_arrays()
-        tb = tr.trk
-        s = tr.state.s
-        last = s.shape[0] - 1
-        out = []
-        for w in self.wagons:
-            i = w.index
-            if tb.planar:       # track tangent at the wagon's centre (unit; the Hermite derivative is ~unit)
-                _, _, tx, ty = point_and_tangent(tb.ds, tb.x, tb.y, tb.tx, tb.ty, s.item(i))
-                norm = math.hypot(tx, ty)
-                tx, ty = tx / norm, ty / norm
-            else:
-                tx, ty = 1.0, 0.0
-            fl = ft = rl = rt = 0.0
-            if i > 0:        # connection i-1: tension pulls vehicle i along +direction
-                f = force.item(i - 1)
-                fx, fy = f * ex.item(i - 1), f * ey.item(i - 1)
-                fl, ft = fx * tx + fy * ty, -fx * ty + fy * tx
-            if i < last:     # connection i: tension pulls vehicle i along -direction
-                f = -force.item(i)
-                fx, fy = f * ex.item(i), f * ey.item(i)
-                rl, rt = fx * tx + fy * ty, -fx * ty + fy * tx
-            out.append((fl, ft, rl, rt))
-        return out
 
     # ---- lifecycle ---------------------------------------------------------------------------------------
     def initialize(self, front_position: float | None = None, speed: float = 0.0, start_time: float = 0.0):
@@ -158,53 +110,61 @@ class Master:
         for w in self.wagons:            # units in other processes initialise concurrently
             s, v = float(tr.state.s[w.index]), float(tr.state.v[w.index])
             w.unit.initialize(start_time, s, v)
-        for w in self.wagons:
+        nw = len(self.wagons)
+        # the master's state, in arrays the compiled macro-step (cosim.master_kernel) works on
+        self._index = np.array([w.index for w in self.wagons], dtype=np.int64)
+        self._motion = np.zeros((nw, DEPTH, 3))
+        self._motion_in = np.zeros((nw, 3))
+        self._forces = np.zeros((nw, DEPTH, 4))
+        self._loads = np.zeros((nw, 2, 3, 2))
+        self._counts = np.zeros(2, dtype=np.int64)
+        self._face = np.zeros((nw, 4))
+        h = self.h
+        self._powers = np.array([h, h**2, h**3])
+        self._mode = mk.GAUSS_SEIDEL if self.order == "gauss-seidel" else mk.JACOBI
+        self._n_steps = tr.steps_for(h)
+        for k, w in enumerate(self.wagons):
             m = w.unit.motion()
-            w.motion = [(m.s, m.v, m.a)]
-            w.s0, w.v0 = m.s, m.v
+            self._motion_in[k] = (m.s, m.v, m.a)
             w.start = getattr(w.unit, "start_step", w.unit.do_step)
             w.finish = getattr(w.unit, "finish_step", None)
-        for w, f in zip(self.wagons, self._interface_forces()):
-            w.forces = [f]
-        self._indices = [w.index for w in self.wagons]
+            w.loads = self._loads[k]
+            w.bound = hasattr(w.unit, "bind_coupler_loads")
+            if w.bound:
+                w.unit.bind_coupler_loads(w.loads)
         self._remote = [w for w in self.wagons if w.finish is not None]
         self._local = [w for w in self.wagons if w.finish is None]
-        self._prescribe_extrapolated()
+        self._unbound = [w for w in self.wagons if not w.bound]
+        self._units = [w.unit for w in self.wagons]
+        self._simple = self._units[0] if len(self._local) == 1 == nw and not self._unbound else None
+        self._packed = None
+        # the vehicles' prescription (the mask) and the first step's, extrapolated from the start state
+        m = self._motion_in
+        tr.set_prescribed_motion(self._index.tolist(), m[:, 0].tolist(), m[:, 1].tolist(),
+                                 (m[:, 2] if self.extrapolation >= 1 else 0.0 * m[:, 2]).tolist(), [0.0] * nw)
+        if self._mode == mk.GAUSS_SEIDEL:  # its history starts with the start state (Jacobi's call adds it)
+            mk.push(self._motion, self._motion_in)
+            self._counts[0] = 1
+        force, ex, ey = tr.connection_force_arrays()
+        tb = tr.trk
+        mk.interface_forces(self._index, force, ex, ey, tr.state.s, tb.planar, tb.ds, tb.x, tb.y, tb.tx, tb.ty,
+                            self._face)
+        mk.push(self._forces, self._face)
+        self._counts[1] = 1
+        mk.extrapolate_loads(self._forces, 1, self.extrapolation, self._powers, self._loads)
         return self
 
-    def _prescribe_extrapolated(self):
-        """LTD prescription from the wagons' motion history (Jacobi, and the first step of any order)."""
-        s0, v0, a0, j0 = [], [], [], []
-        for w in self.wagons:
-            s, v, a = w.motion[-1]
-            s0.append(s)
-            v0.append(v)
-            a0.append(a if self.extrapolation >= 1 else 0.0)
-            if self.extrapolation >= 2 and len(w.motion) >= 2:
-                j0.append((a - w.motion[-2][2]) / self.h)
-            else:
-                j0.append(0.0)
-        self.train.set_prescribed_motion(self._indices, s0, v0, a0, j0)
+    def _read_motion(self):
+        m = self._motion_in
+        for k, u in enumerate(self._units):
+            m[k] = u.motion()[1:]     # (s, v, a) of the carbody alone: full outputs at output instants only
 
-    def _prescribe_interpolated(self):
-        """LTD prescription: cubic Hermite between each wagon's start (s0, v0) and end (s1, v1) states."""
+    def _start_wagons(self):
+        """Start every wagon's step under the loads in the master's array: first those in other processes
+        (they run concurrently), then those in this process (they step here meanwhile)."""
         h = self.h
-        s0, v0, a0, j0 = [], [], [], []
-        for w in self.wagons:
-            s1, v1, _ = w.motion[-1]
-            jerk = (6.0 * (w.v0 + v1) * h - 12.0 * (s1 - w.s0)) / h**3
-            s0.append(w.s0)
-            v0.append(w.v0)
-            a0.append((v1 - w.v0) / h - 0.5 * jerk * h)
-            j0.append(jerk)
-        self.train.set_prescribed_motion(self._indices, s0, v0, a0, j0)
-
-    def _start_wagons(self, loads):
-        """Set the loads and start every wagon's step: first those in other processes (they run concurrently),
-        then those in this process (they step here meanwhile)."""
-        h = self.h
-        for w, c in zip(self.wagons, loads):
-            w.unit.set_coupler_loads(*_end_loads(c))
+        for w in self._unbound:
+            w.unit.set_coupler_loads(*loads_from_floats(w.loads.ravel().tolist()))
         for w in self._remote:
             w.start(h)
         for w in self._local:
@@ -214,57 +174,73 @@ class Master:
         for w in self._remote:
             w.finish()
 
-    def _step_wagons(self, loads):
-        self._start_wagons(loads)
-        self._finish_wagons()
-
-    def _record_wagons(self):
-        for w in self.wagons:
-            m = w.unit.motion()         # the carbody alone: full outputs are read at output instants only
-            w.motion.append((m.s, m.v, m.a))
-            del w.motion[:-3]
+    def _exchange(self) -> bool:
+        """The compiled part of the macro-step: prescription, LTD steps, interface forces, next loads."""
+        tr = self.train
+        packed = tr.packed_arrays()
+        if packed is not self._packed:     # the arguments, gathered once (a macro-step costs microseconds)
+            self._packed = packed
+            self._kargs = (self._mode, self.extrapolation, self._n_steps, self._index, self._motion,
+                           self._motion_in, self._forces, self._loads, self._counts, self._powers, self._face,
+                           tr.dt, tr.force_limit) + packed
+        status = mk.exchange_step(*self._kargs)
+        tr.outputs_valid = True
+        return status == OK or tr.check_status(status)
 
     def do_step(self) -> bool:
         """One macro-step. Returns False once the train reached the end of the track."""
-        h, order = self.h, self.extrapolation
-        loads = [_extrapolate_coefficients(w.forces, h, order) for w in self.wagons]
-        if self.order == "jacobi":
+        if self.train.finished:
+            return False
+        if self._mode == mk.JACOBI:
             # every unit from the same instant: wagons in their processes while the LTD core steps here
-            self._prescribe_extrapolated()
-            self._start_wagons(loads)
+            self._start_wagons()
             try:
-                going = self.train.do_step(h)
+                going = self._exchange()
             finally:
                 self._finish_wagons()
-            self._record_wagons()
+            self._read_motion()        # the next call's start state
+            return going
+        if self.iterations:
+            return self._iterated_step()
+        if self._simple:              # one unit in this process reading its loads itself: the common case
+            self._simple.do_step(self.h)
+            self._motion_in[0] = self._simple.motion()[1:]
         else:
-            saved = (self.train.get_state(), [w.unit.get_state() for w in self.wagons]) if self.iterations else None
-            self._step_wagons(loads)
-            self._record_wagons()
-            self._prescribe_interpolated()
-            going = self.train.do_step(h)
-            for _ in range(self.iterations):
-                end = self._interface_forces()
-                change = max(abs(e - (c0 + h * c1 + 0.5 * h * h * c2))
-                             for fe, coef in zip(end, loads) for e, c0, c1, c2 in zip(fe, *coef))
-                if change < self.tolerance:
-                    break
-                self.iterations_done += 1
-                # redo with forces linear between the macro-step's ends
-                loads = [(w.forces[-1], tuple((b - a) / h for a, b in zip(w.forces[-1], fe)),
-                          tuple(0.0 * a for a in w.forces[-1])) for w, fe in zip(self.wagons, end)]
-                self.train.set_state(saved[0])
-                for w, st in zip(self.wagons, saved[1]):
-                    w.unit.set_state(st)
-                    del w.motion[-1:]
-                self._step_wagons(loads)
-                self._record_wagons()
-                self._prescribe_interpolated()
-                going = self.train.do_step(h)
-        for w, f in zip(self.wagons, self._interface_forces()):
-            w.forces.append(f)
-            del w.forces[:-3]
-            w.s0, w.v0 = w.motion[-1][0], w.motion[-1][1]
+            self._start_wagons()
+            self._finish_wagons()
+            self._read_motion()
+        return self._exchange()
+
+    def _iterated_step(self) -> bool:
+        """A Gauss-Seidel macro-step redone, from the saved states, with loads linear between its ends, until
+        the end forces change by less than the tolerance."""
+        h = self.h
+        arrays = (self._motion, self._forces, self._counts, self._loads)
+        saved = (self.train.get_state(), [u.get_state() for u in self._units], [a.copy() for a in arrays])
+        for attempt in range(self.iterations + 1):
+            used = self._loads.copy()        # the exchange writes the next macro-step's loads there
+            self._start_wagons()
+            self._finish_wagons()
+            self._read_motion()
+            going = self._exchange()
+            if attempt == self.iterations:
+                break
+            end = self._forces[:, -1]
+            pred = used[:, :, 0] + h * used[:, :, 1] + 0.5 * h * h * used[:, :, 2]    # (wagon, end, comp)
+            if np.max(np.abs(end - pred.reshape(len(self.wagons), 4)), initial=0.0) < self.tolerance:
+                break
+            self.iterations_done += 1
+            start = saved[2][1][:, -1]
+            linear = np.empty_like(self._loads)
+            linear[:, :, 0] = start.reshape(-1, 2, 2)
+            linear[:, :, 1] = ((end - start) / h).reshape(-1, 2, 2)
+            linear[:, :, 2] = (0.0 * start).reshape(-1, 2, 2)
+            self.train.set_state(saved[0])
+            for u, st in zip(self._units, saved[1]):
+                u.set_state(st)
+            for a, b in zip(arrays, saved[2]):
+                a[...] = b
+            self._loads[...] = linear
         return going
 
     # ---- results -----------------------------------------------------------------------------------------

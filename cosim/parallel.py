@@ -52,11 +52,20 @@ def _serve(conn, factory, index, scenario_data, parent_end=None, channel=None):
         return
     requested = channel.requested if channel is not None else _never
     wait = exchange.Waiter()
+    # steps posted in shared memory bring their loads as 12 floats: into the unit's bound input, if it has one
+    inputs = np.zeros((2, 3, 2))
+    bound = channel is not None and hasattr(unit, "bind_coupler_loads")
+    if bound:
+        unit.bind_coupler_loads(inputs)
+    flat = inputs.reshape(-1)
     while True:
         if wait(requested, conn):
             h, loads = channel.request()
             try:
-                unit.set_coupler_loads(*exchange.loads_from_floats(loads))
+                if bound:
+                    flat[:] = loads
+                else:
+                    unit.set_coupler_loads(*exchange.loads_from_floats(loads))
                 unit.do_step(h)
                 channel.answer(unit.motion())
             except BaseException as exc:
@@ -142,6 +151,7 @@ class ProcessUnit:
         self._motion = None
         self._outputs = None
         self._loads = (None, None)
+        self._input = None                # the bound coupler-load buffer (bind_coupler_loads), or None
         self._stepping = False
         self._shared_step = False         # the step under way was posted in shared memory
         self._wait = exchange.Waiter()
@@ -217,10 +227,21 @@ class ProcessUnit:
         """Kept here and sent with the next step."""
         self._loads = (_plain(front), _plain(rear))
 
+    def bind_coupler_loads(self, buffer):
+        """Read the coupler loads of each step from ``buffer`` (2, 3, 2) at its start (as a local unit); loads
+        set by :meth:`set_coupler_loads` since the last step take precedence."""
+        self._input = buffer
+
     def start_step(self, h):
         front, rear = self._loads
         self._loads = (None, None)
-        flat = None if self._channel is None or front is None else exchange.loads_as_floats(front, rear)
+        if self._input is not None and front is None:       # the bound input: its floats as they are
+            flat = self._input.ravel().tolist()
+            if self._channel is None:                          # over the pipe, in the master's form
+                front, rear = exchange.loads_from_floats(flat)
+                flat = None
+        else:
+            flat = None if self._channel is None or front is None else exchange.loads_as_floats(front, rear)
         if flat is None:
             self._post("do_step", h, front, rear)
         else:

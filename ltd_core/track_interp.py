@@ -14,6 +14,10 @@ an R = 200 m arc without transition. Table 1's joints lie on whole metres, hence
 """
 from __future__ import annotations
 
+# Every kernel here states fastmath=False: numba compiles a callee first reached from a caller with the
+# caller's fastmath flags (measured on numba 0.68: a*b - c fused under a 'contract' caller), so without it the
+# rounding would depend on which caller compiled it first.
+
 import numpy as np
 from numba import njit
 
@@ -21,7 +25,7 @@ __all__ = ["point_and_tangent", "interp_linear", "step_lookup",
            "point_and_tangent_np", "interp_linear_np", "step_lookup_np"]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, fastmath=False)
 def _cell(inv_ds, n_points, s):
     """Cell index i (clamped to 0..n_points-2) and local coordinate t = s/ds - i (outside [0, 1] beyond the ends)."""
     q = s * inv_ds
@@ -35,7 +39,7 @@ def _cell(inv_ds, n_points, s):
     return i, q - i
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, fastmath=False)
 def point_and_tangent(ds, x, y, tx, ty, s):
     """Centre-line point and its derivative d/ds at arc length ``s`` [m].
 
@@ -81,7 +85,7 @@ def point_and_tangent(ds, x, y, tx, ty, s):
     return px, py, dpx, dpy
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, fastmath=False)
 def interp_linear(ds, values, s):
     """Linear interpolation of ``values`` on the grid s_i = i*ds at ``s`` [m]; end values held outside."""
     i, t = _cell(1.0 / ds, values.shape[0], s)
@@ -93,7 +97,7 @@ def interp_linear(ds, values, s):
     return v0 + t * (values[i + 1] - v0)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, fastmath=False)
 def step_lookup(sl_s, sl_v, s):
     """Piecewise-constant lookup: sl_v[k] on [sl_s[k], sl_s[k+1]); at a step the lower of the two values.
 

@@ -264,11 +264,15 @@ class LTDTrain:
         n = self._steps.get(h)
         if n is None:
             n = self._steps[h] = self.steps_for(h)
-        info = self._info
         status = self._advance(n, self.force_limit)
         self.outputs_valid = True
-        if status == kern.OK:
-            return True
+        return status == kern.OK or self.check_status(status)
+
+    def check_status(self, status: int) -> bool:
+        """After a kernel call that returned ``status`` (not OK): False at the end of the track (the train is
+        then finished), else raise :class:`InstabilityError` with the time, the connection or vehicle and the
+        value (from the kernel's ``info``)."""
+        info = self._info
         t = info[0] * self.dt
         k = int(info[1])
         if status == kern.OFF_TRACK:
@@ -324,6 +328,12 @@ class LTDTrain:
 
     def _advance(self, n_steps: int, force_limit: float) -> int:
         """One call of the compiled kernel on the packed arrays; fills ``self._info`` on a status other than OK."""
+        return kern.advance_packed(self.dt, n_steps, self._presc_t0, force_limit, *self.packed_arrays())
+
+    def packed_arrays(self) -> tuple:
+        """The arguments of :func:`ltd_core.integrator.advance_packed` after ``(dt, n_steps, presc_t0,
+        force_limit)``: the train's packed arrays, for compiled code that steps the train itself (the
+        co-simulation master). Valid until :meth:`initialize` or :meth:`set_schedule`."""
         if self._kargs is None:       # the arrays, gathered once (a do_step of the master costs microseconds)
             loc, trk, st = self.loc, self.trk, self.state
             self._kargs = (self._vf, self.veh.prescribed, self._cf, self._law_of, self.con.tab_n, self._tabs,
@@ -331,7 +341,7 @@ class LTDTrain:
                            loc.trac_force, trk.planar, trk.ds, trk.x, trk.y, trk.tx, trk.ty, trk.curvature,
                            trk.gradient, trk.s_min, trk.s_max, st.step, self._sv, self._sc, self._wv, self._wc,
                            self.work.cell, self.work.end_ok, self._presc_arr, self.energy_acc, self._info)
-        return kern.advance_packed(self.dt, n_steps, self._presc_t0, force_limit, *self._kargs)
+        return self._kargs
 
     def kinetic_energy(self, prescribed: bool | None = None) -> float:
         """Kinetic energy [J] of all vehicles, or of the prescribed (True) or integrated (False) ones only."""

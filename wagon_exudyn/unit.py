@@ -50,8 +50,31 @@ class CouplerLoads:
 
     def __init__(self):
         self.t0 = 0.0
-        self.coef = np.zeros((2, 3, 2))       # end (front, rear), coefficient (c0, c1, c2), (long, lat)
+        # the polynomials in force, end (front, rear), coefficient (c0, c1, c2), (long, lat); always updated in
+        # place, so that a compiled force kernel may hold the array
+        self.coef = np.zeros((2, 3, 2))
         self._sums = (0.0, 0.0, 0.0)
+        self.input = None                     # the bound input buffer (see bind), or None
+
+    def bind(self, buffer: np.ndarray):
+        """Take the next steps' polynomials from ``buffer`` (2, 3, 2), written by the master before each step.
+
+        The buffer is an input port: writing into it is :meth:`set` at the start of the next step, which
+        latches it (:meth:`latch`). A master that computes the loads in compiled code writes them there
+        without a Python call per wagon and step.
+        """
+        if not (isinstance(buffer, np.ndarray) and buffer.shape == (2, 3, 2) and buffer.dtype == np.float64):
+            raise ModelError(f"coupler loads: an input buffer of shape {getattr(buffer, 'shape', None)} is not "
+                             "allowed; it must be a float64 array of shape (2, 3, 2)")
+        buffer[...] = self.coef
+        self.input = buffer
+
+    def latch(self, t0: float):
+        """The bound buffer's polynomials in force from ``t0`` [s] (the start of a step)."""
+        c = self.input.ravel().tolist()
+        self.coef.flat[:] = c
+        self.t0 = t0
+        self._sums = (c[0] + c[6], c[2] + c[8], c[4] + c[10])
 
     def set(self, t0: float, front, rear):
         if (type(front) is tuple and type(rear) is tuple and len(front) == 3 == len(rear)
@@ -60,8 +83,7 @@ class CouplerLoads:
             flat = front[0] + front[1] + front[2] + rear[0] + rear[1] + rear[2]
             coef = np.array(flat, float).reshape(2, 3, 2)
             if math.isfinite(sum(flat)) or np.all(np.isfinite(coef)):
-                self.t0, self.coef = float(t0), coef
-                self._sums = (flat[0] + flat[6], flat[2] + flat[8], flat[4] + flat[10])
+                self._take(t0, coef, flat)
                 return
         coef = np.zeros((2, 3, 2))
         given = []
@@ -80,7 +102,13 @@ class CouplerLoads:
             for c in given:
                 if not np.all(np.isfinite(c)):
                     raise ModelError(f"coupler loads: non-finite force coefficients {c.tolist()}")
-        self.t0, self.coef = float(t0), coef
+        self._take(t0, coef, flat)
+
+    def _take(self, t0, coef, flat):
+        self.t0 = float(t0)
+        self.coef[...] = coef
+        if self.input is not None:        # the next latch keeps these, as an unbound unit would
+            self.input[...] = coef
         # longitudinal sums of both ends per coefficient; flat index = 6 end + 2 coefficient + component
         self._sums = (flat[0] + flat[6], flat[2] + flat[8], flat[4] + flat[10])
 
@@ -153,6 +181,8 @@ class WagonUnit:
 
     def do_step(self, h: float):
         n = self.check_steps(h)
+        if self.loads.input is not None:
+            self.loads.latch(self.time)
         self._step += n
         self._solver.advance_to((self._step + self._shift_steps) * self.step_size)
         self.time = self._step * self.step_size
@@ -177,6 +207,11 @@ class WagonUnit:
     def set_coupler_loads(self, front, rear):
         """Coupler forces over the next macro-step (see the module docstring for the form and signs)."""
         self.loads.set(self.time, front, rear)
+
+    def bind_coupler_loads(self, buffer: np.ndarray):
+        """From now on read the coupler loads of each step from ``buffer`` (2 ends, 3 coefficients, 2
+        components; the form of :meth:`set_coupler_loads`), latched at the start of every :meth:`do_step`."""
+        self.loads.bind(buffer)
 
     # kinematic input -----------------------------------------------------------------------------------------
     def connect(self, front: ConnectionType | None = None, rear: ConnectionType | None = None,

@@ -45,7 +45,7 @@ from wagon_exudyn.contact_kernel import N_OUT, OUT
 from wagon_exudyn.indices import SlidingMean
 from wagon_exudyn.parameters import G, WEDGE_LAWS, WagonParameters, freight_wagon
 from wagon_exudyn.stepping import quiet_settings, set_coordinates
-from wagon_exudyn.unit import FRONT, REAR, WagonUnit
+from wagon_exudyn.unit import FRONT, REAR, CarbodyMotion, WagonUnit
 from wagon_exudyn.wedge_equivalent import EquivalentWedge
 
 #: Wheel labels in output order: axle 1 right, axle 1 left, ... (DESIGN.md).
@@ -162,6 +162,7 @@ class DetailedWagon(WagonUnit):
 
     def _build(self, s0: float, v0: float):
         p = self.p
+        self._paused_state = None        # see _body_state
         sc = exu.SystemContainer()
         mbs = sc.AddSystem()
         ref, mass, inert = self._layout()
@@ -230,7 +231,6 @@ class DetailedWagon(WagonUnit):
                           p.coupler_height - p.carbody_cg_height)
         self._misc[wf.MISC.index("spin_solve")] = 1.0
         self._frame = np.array([0.0, float(s0), float(v0), 0.0])
-        self._loads_arr = np.zeros((2, 3, 2))
         self._wheels = np.zeros((8, N_OUT))
         self._work = np.zeros((8, wf.N_WORK))
         self._f = np.zeros(wf.N_COORD)
@@ -281,7 +281,7 @@ class DetailedWagon(WagonUnit):
     def _args(self):
         return (self._ref, self._mass, self._inert, self._frame) + self._targs + self._kargs + (
             self._side, self._cparams, self._fric, self._wedge_p, self._wedge_state, self._wedge_out, self._bearers,
-            self._misc, self.loads.t0, self._loads_arr)
+            self._misc, self.loads.t0, self.loads.coef)
 
     def _force_uf(self, mbs, t, item, q, qt):
         t -= self._shift
@@ -361,10 +361,18 @@ class DetailedWagon(WagonUnit):
         return 0.5 * float(t.values[i0, column("rolling_radius", 0, 0)] + t.values[i0, column("rolling_radius", 1, 0)])
 
     def _body_state(self):
-        sd = self._mbs.systemData
-        q = np.array(sd.GetODE2Coordinates())[self._ode2_index]
-        qt = np.array(sd.GetODE2Coordinates_t())[self._ode2_index]
-        return q, qt
+        """The bodies' coordinates and rates (read-only arrays: callers share them while the solve is paused).
+
+        Read once per pause: the master reads the carbody's motion there, and the next step's
+        :meth:`_on_step` starts from the same state (the solver has not moved), so it takes these and clears
+        them. :meth:`set_state` clears them too.
+        """
+        c = self._paused_state
+        if c is None:
+            sd = self._mbs.systemData
+            c = self._paused_state = (sd.GetODE2Coordinates()[self._ode2_index],
+                                      sd.GetODE2Coordinates_t()[self._ode2_index])
+        return c
 
     def _frame_at(self, t):
         fr = self._frame
@@ -374,6 +382,7 @@ class DetailedWagon(WagonUnit):
     def _on_step(self, t):
         t -= self._shift
         q, qt = self._body_state()
+        self._paused_state = None        # the solver moves on from here
         # the previous step has converged at q: advance the wedges' stick-slip state once
         wf.wedge_update(q, qt, self._ref, self._fric, self._wedge_p, self._wedge_state)
         s_f, v_f = self._frame_at(t)
@@ -398,7 +407,6 @@ class DetailedWagon(WagonUnit):
             self._set_drive_coupler_loads(t, q)
         if self._links is not None:
             self._apply_neighbour_kinematics(t, s_f + x_c, v_f + v_c)
-            self._loads_arr[:] = self.loads.coef
         self._account_power(t, self.step_size, self._coupling_velocities(v_f + v_c, qt))
 
     def resistance(self, s: float, v: float) -> float:
@@ -428,7 +436,6 @@ class DetailedWagon(WagonUnit):
             fvec = self.coupler_force * d
             ends.append([fvec[0] * tx + fvec[1] * ty, -fvec[0] * ty + fvec[1] * tx])
         self.loads.set(t, [ends[0]], [ends[1]])
-        self._loads_arr[:] = self.loads.coef
 
     def _coupling_point_global(self, s_centre, sign):
         """Global coupling point of a vehicle centred at s_centre whose body is the chord of its pivots."""
@@ -440,10 +447,6 @@ class DetailedWagon(WagonUnit):
         ax = np.array([f[0] - r[0], f[1] - r[1]])
         ax /= np.linalg.norm(ax)
         return mid + sign * self.p.coupling_offset * ax
-
-    def set_coupler_loads(self, front, rear):
-        super().set_coupler_loads(front, rear)
-        self._loads_arr[:] = self.loads.coef
 
     # ---- WagonUnit ------------------------------------------------------------------------------------------
     def initialize(self, t0: float, s0: float, v0: float):
@@ -539,11 +542,13 @@ class DetailedWagon(WagonUnit):
     def motion(self):
         """The carbody's ``time`` s, ``s`` m, ``v`` m/s, ``a`` m/s^2 as in :meth:`outputs`, without the wheel
         forces and energies (what the master reads every macro-step)."""
-        sd, i = self._mbs.systemData, self._ode2_index[0]       # the carbody's longitudinal coordinate
-        s_f, v_f = self._frame_at(self.time)
-        return self.Motion(self.time, float(s_f + sd.GetODE2Coordinates()[i]),
-                           float(v_f + sd.GetODE2Coordinates_t()[i]),
-                           float(self._frame[3] + sd.GetODE2Coordinates_tt()[i]))
+        q, qt = self._body_state()       # the carbody's longitudinal coordinate is the first
+        t = self.time
+        t0, s0, v0, a_f = self._frame.tolist()          # _frame_at in floats (the same operations)
+        tau = t - t0
+        a = self._mbs.systemData.GetODE2Coordinates_tt()[self._ode2_index[0]]
+        return CarbodyMotion(t, s0 + v0 * tau + 0.5 * a_f * tau * tau + q.item(0), v0 + a_f * tau + qt.item(0),
+                             a_f + a.item())
 
     def _frame_rate(self, v_f) -> float:
         """The frame's rate of turn [rad/s] now, at its speed ``v_f`` [m/s]."""
@@ -595,8 +600,8 @@ class DetailedWagon(WagonUnit):
         self._set_links_state(links)
         self._wedge_state[:] = wedges
         set_coordinates(self._mbs, q, qt, ae, qtt)
+        self._paused_state = None
         self._frame[:] = frame
         self.coupler_work = w
         self.loads.set(lt0, lcoef[0], lcoef[1])
-        self._loads_arr[:] = lcoef
         self._rewind(step)

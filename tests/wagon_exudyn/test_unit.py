@@ -61,3 +61,71 @@ def test_detailed_wagon_motion_is_its_outputs():
         assert m.time == pytest.approx(0.02) and m.s > 3000.0
     finally:
         w.close()
+
+
+def _varying_loads(k):
+    """A different polynomial each macro-step (every coefficient in use)."""
+    return ((2e5 + 1e3 * k, 5e2), (1e6, -2e3), (3e7, 1e4)), ((-1e5 - 5e2 * k, -3e2), (-2e5, 1e3), (0.0, 0.0))
+
+
+def test_bound_coupler_loads_drive_the_unit_as_set_coupler_loads():
+    """Loads written into a bound buffer before each step move the unit exactly as set_coupler_loads does."""
+    sc = load_scenario("benchmark-curved")
+    units = [RigidWagonStandIn(sc.consist.vehicles[3], sc.track, step_size=sc.dt).initialize(0.0, 3000.0, 10.0)
+             for _ in range(2)]
+    buffer = np.zeros((2, 3, 2))
+    units[1].bind_coupler_loads(buffer)
+    try:
+        for k in range(20):
+            front, rear = _varying_loads(k)
+            units[0].set_coupler_loads(front, rear)
+            buffer[...] = (front, rear)
+            for u in units:
+                u.do_step(2e-3)
+        a, b = (u.motion() for u in units)
+        assert a == b and a.v > 10.0
+        assert units[0].coupler_work == units[1].coupler_work != 0.0
+        assert np.array_equal(units[0].loads.at(units[0].time), units[1].loads.at(units[1].time))
+        # set_coupler_loads on a bound unit still works: it writes the buffer, which the next step latches
+        units[1].set_coupler_loads([[7e4, 0.0]], [[0.0, 0.0]])
+        assert buffer[0, 0, 0] == 7e4 and buffer[0, 1, 0] == 0.0
+    finally:
+        for u in units:
+            u.close()
+
+
+@pytest.mark.parametrize("buffer", [np.zeros((2, 3)), np.zeros((2, 3, 2), dtype=np.float32), [[0.0] * 2] * 3])
+def test_bind_coupler_loads_refuses_other_buffers(buffer):
+    with pytest.raises(ModelError, match="shape"):
+        CouplerLoads().bind(buffer)
+
+
+def test_detailed_wagon_motion_read_between_steps_changes_nothing():
+    """motion() at every macro-step boundary (the state it reads is reused by the next step) leaves the run
+    bit for bit as without; after set_state it reads the restored state."""
+    from wagon_exudyn.contact_cache import default_table
+    from wagon_exudyn.wagon import DetailedWagon
+    sc = load_scenario("benchmark-curved")
+    wagons = [DetailedWagon(sc.track, contact_table=default_table(), step_size=sc.dt) for _ in range(2)]
+    try:
+        for w in wagons:
+            w.initialize(0.0, 3000.0, 5.0)
+        seen = []
+        for k in range(40):
+            for j, w in enumerate(wagons):
+                w.set_coupler_loads(*_varying_loads(k))
+                w.do_step(2e-3)
+                if j == 0:
+                    seen.append(w.motion())
+        q = [w.get_state()[0] for w in wagons]
+        assert np.array_equal(q[0], q[1])
+        assert wagons[0].motion() == wagons[1].motion() == seen[-1]
+        saved = wagons[0].get_state()
+        wagons[0].do_step(2e-3)
+        moved = wagons[0].motion()
+        wagons[0].set_state(saved)
+        back = wagons[0].motion()
+        assert back.s == seen[-1].s and back.v == seen[-1].v and moved.s != back.s
+    finally:
+        for w in wagons:
+            w.close()
