@@ -136,7 +136,6 @@ class Master:
         self._local = [w for w in self.wagons if w.finish is None]
         self._unbound = [w for w in self.wagons if not w.bound]
         self._units = [w.unit for w in self.wagons]
-        self._simple = self._units[0] if len(self._local) == 1 == nw and not self._unbound else None
         self._packed = None
         # the vehicles' prescription (the mask) and the first step's, extrapolated from the start state
         m = self._motion_in
@@ -202,14 +201,14 @@ class Master:
             return going
         if self.iterations:
             return self._iterated_step()
-        if self._simple:              # one unit in this process reading its loads itself: the common case
-            self._simple.do_step(self.h)
-            self._motion_in[0] = self._simple.motion()[1:]
-        else:
-            self._start_wagons()
-            self._finish_wagons()
-            self._read_motion()
+        self._step_wagons()
         return self._exchange()
+
+    def _step_wagons(self):
+        """The wagons' step under the loads in the master's array, and their motion at its end (Gauss-Seidel)."""
+        self._start_wagons()
+        self._finish_wagons()
+        self._read_motion()
 
     def _iterated_step(self) -> bool:
         """A Gauss-Seidel macro-step redone, from the saved states, with loads linear between its ends, until
@@ -219,9 +218,7 @@ class Master:
         saved = (self.train.get_state(), [u.get_state() for u in self._units], [a.copy() for a in arrays])
         for attempt in range(self.iterations + 1):
             used = self._loads.copy()        # the exchange writes the next macro-step's loads there
-            self._start_wagons()
-            self._finish_wagons()
-            self._read_motion()
+            self._step_wagons()
             going = self._exchange()
             if attempt == self.iterations:
                 break
