@@ -123,6 +123,7 @@ class Master:
         self._powers = np.array([h, h**2, h**3])
         self._mode = mk.GAUSS_SEIDEL if self.order == "gauss-seidel" else mk.JACOBI
         self._n_steps = tr.steps_for(h)
+        self._unread = []                 # (row, unit) of the units the master asks for their motion
         for k, w in enumerate(self.wagons):
             m = w.unit.motion()
             self._motion_in[k] = (m.s, m.v, m.a)
@@ -132,6 +133,12 @@ class Master:
             w.bound = hasattr(w.unit, "bind_coupler_loads")
             if w.bound:
                 w.unit.bind_coupler_loads(w.loads)
+            # Under Gauss-Seidel the units write their end motion into the row the exchange takes next (its
+            # Hermite needs no acceleration). Jacobi's exchange takes the start motion while they step: read after.
+            if self._mode == mk.GAUSS_SEIDEL and hasattr(w.unit, "bind_motion"):
+                w.unit.bind_motion(self._motion_in[k], acceleration=False)
+            else:
+                self._unread.append((k, w.unit))
         self._remote = [w for w in self.wagons if w.finish is not None]
         self._local = [w for w in self.wagons if w.finish is None]
         self._unbound = [w for w in self.wagons if not w.bound]
@@ -154,9 +161,11 @@ class Master:
         return self
 
     def _read_motion(self):
+        """(s, v, a) of the carbody alone (full outputs at output instants only), from the units that do not
+        write it into the master's array themselves (bind_motion)."""
         m = self._motion_in
-        for k, u in enumerate(self._units):
-            m[k] = u.motion()[1:]     # (s, v, a) of the carbody alone: full outputs at output instants only
+        for k, u in self._unread:
+            m[k] = u.motion()[1:]
 
     def _start_wagons(self):
         """Start every wagon's step under the loads in the master's array: first those in other processes

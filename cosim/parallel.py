@@ -29,7 +29,7 @@ import numpy as np
 
 from cosim import exchange
 from cosim.errors import CosimError
-from wagon_exudyn.unit import CarbodyMotion
+from wagon_exudyn.unit import CarbodyMotion, check_motion_buffer
 
 
 def _failure(exc, unit) -> tuple:
@@ -152,6 +152,7 @@ class ProcessUnit:
         self._outputs = None
         self._loads = (None, None)
         self._input = None                # the bound coupler-load buffer (bind_coupler_loads), or None
+        self._motion_out, self._motion_n = None, 3       # the bound motion output (bind_motion), or None
         self._stepping = False
         self._shared_step = False         # the step under way was posted in shared memory
         self._wait = exchange.Waiter()
@@ -232,6 +233,12 @@ class ProcessUnit:
         set by :meth:`set_coupler_loads` since the last step take precedence."""
         self._input = buffer
 
+    def bind_motion(self, buffer, acceleration=True):
+        """After each step, the carbody's (s, v[, a]) from the wagon's answer into ``buffer`` (as a local unit)."""
+        check_motion_buffer(buffer)
+        buffer[:] = tuple(self.motion())[1:]
+        self._motion_out, self._motion_n = buffer, 3 if acceleration else 2
+
     def start_step(self, h):
         front, rear = self._loads
         self._loads = (None, None)
@@ -267,6 +274,8 @@ class ProcessUnit:
             self._motion = CarbodyMotion(*self._drain())
         self._time = self._motion.time
         self._outputs = None
+        if self._motion_out is not None:
+            self._motion_out[:self._motion_n] = self._motion[1:1 + self._motion_n]
 
     def do_step(self, h):
         self.start_step(h)

@@ -45,6 +45,13 @@ class CarbodyMotion(NamedTuple):
     a: float        #: acceleration along the track [m/s^2]
 
 
+def check_motion_buffer(buffer):
+    """Refuse a motion output buffer (:meth:`WagonUnit.bind_motion`) that is not float64 of shape (3,)."""
+    if not (isinstance(buffer, np.ndarray) and buffer.shape == (3,) and buffer.dtype == np.float64):
+        raise ModelError(f"motion output: a buffer of shape {getattr(buffer, 'shape', None)} is not allowed; it "
+                         "must be a float64 array of shape (3,) for (s, v, a)")
+
+
 class CouplerLoads:
     """Coupler forces at the front and rear coupling points over one macro-step, as polynomials in tau."""
 
@@ -152,6 +159,7 @@ class WagonUnit:
         self._links = None           # kinematic input: connection laws of (front, rear), see connect()
         self._neighbours = [None, None]
         self._solver = None
+        self._motion_out, self._motion_n = None, 3     # the bound motion output (bind_motion)
 
     # the parts a subclass provides ------------------------------------------------------------------------
     def initialize(self, t0: float, s0: float, v0: float):
@@ -186,6 +194,8 @@ class WagonUnit:
         self._step += n
         self._solver.advance_to((self._step + self._shift_steps) * self.step_size)
         self.time = self._step * self.step_size
+        if self._motion_out is not None:
+            self._motion_out[:self._motion_n] = self._carbody(self._motion_n)
 
     def _rewind(self, step: int):
         """After restoring a state of model step ``step``: map the running solve's time onto it."""
@@ -212,6 +222,18 @@ class WagonUnit:
         """From now on read the coupler loads of each step from ``buffer`` (2 ends, 3 coefficients, 2
         components; the form of :meth:`set_coupler_loads`), latched at the start of every :meth:`do_step`."""
         self.loads.bind(buffer)
+
+    def bind_motion(self, buffer: np.ndarray, acceleration: bool = True):
+        """An output port: from now on every :meth:`do_step` ends by writing the carbody's ``(s, v, a)``
+        (:meth:`motion` without the time) into ``buffer`` (3,), or only ``(s, v)`` if not ``acceleration``
+        (``buffer[2]`` is then left as it is). Written now too."""
+        check_motion_buffer(buffer)
+        buffer[:] = tuple(self.motion())[1:]
+        self._motion_out, self._motion_n = buffer, 3 if acceleration else 2
+
+    def _carbody(self, n: int) -> tuple:
+        """The first ``n`` of the carbody's (s, v, a) now (subclasses read less for n = 2)."""
+        return tuple(self.motion())[1:1 + n]
 
     # kinematic input -----------------------------------------------------------------------------------------
     def connect(self, front: ConnectionType | None = None, rear: ConnectionType | None = None,

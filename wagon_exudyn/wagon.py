@@ -542,13 +542,16 @@ class DetailedWagon(WagonUnit):
     def motion(self):
         """The carbody's ``time`` s, ``s`` m, ``v`` m/s, ``a`` m/s^2 as in :meth:`outputs`, without the wheel
         forces and energies (what the master reads every macro-step)."""
+        return CarbodyMotion(self.time, *self._carbody(3))
+
+    def _carbody(self, n: int) -> tuple:
         q, qt = self._body_state()       # the carbody's longitudinal coordinate is the first
-        t = self.time
         t0, s0, v0, a_f = self._frame.tolist()          # _frame_at in floats (the same operations)
-        tau = t - t0
-        a = self._mbs.systemData.GetODE2Coordinates_tt()[self._ode2_index[0]]
-        return CarbodyMotion(t, s0 + v0 * tau + 0.5 * a_f * tau * tau + q.item(0), v0 + a_f * tau + qt.item(0),
-                             a_f + a.item())
+        tau = self.time - t0
+        s, v = s0 + v0 * tau + 0.5 * a_f * tau * tau + q.item(0), v0 + a_f * tau + qt.item(0)
+        if n == 2:
+            return s, v
+        return s, v, a_f + self._mbs.systemData.GetODE2Coordinates_tt()[self._ode2_index[0]].item()
 
     def _frame_rate(self, v_f) -> float:
         """The frame's rate of turn [rad/s] now, at its speed ``v_f`` [m/s]."""

@@ -100,9 +100,40 @@ def test_bind_coupler_loads_refuses_other_buffers(buffer):
         CouplerLoads().bind(buffer)
 
 
+@pytest.mark.parametrize("acceleration", [True, False])
+def test_bound_motion_is_written_after_every_step(acceleration):
+    sc = load_scenario("benchmark-curved")
+    u = RigidWagonStandIn(sc.consist.vehicles[3], sc.track, step_size=sc.dt).initialize(0.0, 3000.0, 10.0)
+    out = np.full(3, -1.0)
+    try:
+        u.bind_motion(out, acceleration=acceleration)
+        a0 = out[2]
+        assert tuple(out) == tuple(u.motion())[1:]
+        for k in range(5):
+            u.set_coupler_loads(*_varying_loads(k))
+            u.do_step(2e-3)
+            m = u.motion()
+            assert (out[0], out[1]) == (m.s, m.v)
+            assert out[2] == (m.a if acceleration else a0)
+        assert m.s > 3000.0 and m.a != a0
+    finally:
+        u.close()
+
+
+@pytest.mark.parametrize("buffer", [np.zeros(2), np.zeros(3, dtype=np.float32), [0.0, 0.0, 0.0]])
+def test_bind_motion_refuses_other_buffers(buffer):
+    sc = load_scenario("benchmark-curved")
+    u = RigidWagonStandIn(sc.consist.vehicles[3], sc.track, step_size=sc.dt).initialize(0.0, 3000.0, 10.0)
+    try:
+        with pytest.raises(ModelError, match="shape"):
+            u.bind_motion(buffer)
+    finally:
+        u.close()
+
+
 def test_detailed_wagon_motion_read_between_steps_changes_nothing():
     """motion() at every macro-step boundary (the state it reads is reused by the next step) leaves the run
-    bit for bit as without; after set_state it reads the restored state."""
+    bit for bit as without; after set_state it reads the restored state; a bound output gets motion()'s."""
     from wagon_exudyn.contact_cache import default_table
     from wagon_exudyn.wagon import DetailedWagon
     sc = load_scenario("benchmark-curved")
@@ -126,6 +157,12 @@ def test_detailed_wagon_motion_read_between_steps_changes_nothing():
         wagons[0].set_state(saved)
         back = wagons[0].motion()
         assert back.s == seen[-1].s and back.v == seen[-1].v and moved.s != back.s
+        # the bound output: (s, v) of motion() after each step, the acceleration left alone when not asked for
+        out = np.zeros(3)
+        wagons[1].bind_motion(out, acceleration=False)
+        wagons[1].do_step(2e-3)
+        m = wagons[1].motion()
+        assert (out[0], out[1]) == (m.s, m.v) and out[2] == seen[-1].a != m.a
     finally:
         for w in wagons:
             w.close()
