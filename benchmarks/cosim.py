@@ -10,8 +10,9 @@ the mixed run with one and with two detailed wagons (sequential, and parallel), 
   saw in the mixed run*: the same inputs, so the same trajectory to the bit (checked), hence the same work for
   the solver. The wagon alone at rest (also printed) does less work (no creep, no suspension motion), which
   would be booked as master overhead. The replay feeds the loads through the wagon's bound input buffer (as
-  the master does); the LTD core alone, the replay and the mixed run with one wagon are each the best of
-  ``--repeats`` runs (the spread between runs on the virtual machine is 5-10 %, about the whole budget).
+  the master does). The LTD core alone, the replay, the mixed run with one wagon and the parallel runs are
+  each the best of ``--repeats`` runs: the spread between runs on the virtual machine is 5-10 % (up to 40 %
+  for the parallel runs when the host is busy), about the whole budget.
 - Parallel runs print the whole wall time (process start-up included) and the stepping alone (from after the
   units are initialised, ``Results.attrs["wall_time_s"]``); both ratios are printed.
 - ``master_step_trivial_unit_us`` is a master macro-step with a unit that only counts time (no solver): the
@@ -145,7 +146,7 @@ def main():
     ap.add_argument("--wagon", default="detailed")
     ap.add_argument("--window", type=float, default=20.0)
     ap.add_argument("--macro-step", type=float, default=0.001)
-    ap.add_argument("--repeats", type=int, default=3, help="runs of each part of the master overhead (best kept)")
+    ap.add_argument("--repeats", type=int, default=3, help="runs of each timed run but the sweeps (best kept)")
     a = ap.parse_args()
     sc = load_scenario("benchmark-curved")
     w, h = a.window, a.macro_step
@@ -172,7 +173,8 @@ def main():
     print(f"mixed_two_sequential_wall_s: {two:.2f} s")
     par = {}
     for det in ([2], [2, 26]):
-        par[len(det)] = timed(t_end=w, detailed=det, wagon=a.wagon, macro_step=h, order="jacobi", parallel=True)
+        par[len(det)] = best(lambda: timed(t_end=w, detailed=det, wagon=a.wagon, macro_step=h, order="jacobi",
+                                           parallel=True), a.repeats)
     print(f"mixed_one_parallel_wall_s: {par[1][0]:.2f} s  # jacobi, the wagon stepped beside the LTD core")
     print(f"mixed_two_parallel_wall_s: {par[2][0]:.2f} s  # jacobi, wagon 26 in its own process (start-up included)")
     print(f"mixed_two_parallel_stepping_wall_s: {par[2][1]:.2f} s  # the same run from after initialisation")

@@ -191,7 +191,8 @@ class Master:
             self._kargs = (self._mode, self.extrapolation, self._n_steps, self._index, self._motion,
                            self._motion_in, self._forces, self._loads, self._counts, self._powers, self._face,
                            tr.dt, tr.force_limit) + packed
-        status = mk.exchange_step(*self._kargs)
+            self._kernel = mk.compiled_entry(mk.exchange_step, self._kargs)
+        status = self._kernel(*self._kargs)
         tr.outputs_valid = True
         return status == OK or tr.check_status(status)
 

@@ -128,3 +128,10 @@ def test_bound_ports_give_the_run_of_set_coupler_loads_and_motion(order):
     assert np.array_equal(bound.connections["force"], plain.connections["force"])
     assert np.array_equal(bound.groups["detailed/vehicle_2"]["carbody_position"],
                           plain.groups["detailed/vehicle_2"]["carbody_position"])
+
+
+def test_compiled_entry_is_the_kernel_without_dispatch():
+    step = np.array([7], dtype=np.int64)
+    entry = mk.compiled_entry(mk.start_time, (step, 0.25))
+    assert entry is not mk.start_time and entry(step, 0.25) == mk.start_time(step, 0.25) == 1.75
+    assert mk.compiled_entry(ref.push, (np.zeros((1, 3, 3)), np.zeros((1, 3)))) is ref.push
