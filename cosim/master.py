@@ -124,6 +124,11 @@ class Master:
         self._mode = mk.GAUSS_SEIDEL if self.order == "gauss-seidel" else mk.JACOBI
         self._n_steps = tr.steps_for(h)
         self._unread = []                 # (row, unit) of the units the master asks for their motion
+        # Where the units write their end motion (bind_motion). Gauss-Seidel: the row the exchange takes next,
+        # without the acceleration its Hermite does not use. Jacobi: rows apart, taken after the step, since its
+        # exchange takes the start motion while the units step.
+        gauss_seidel = self._mode == mk.GAUSS_SEIDEL
+        self._motion_end = self._motion_in if gauss_seidel else np.zeros((nw, 3))
         for k, w in enumerate(self.wagons):
             m = w.unit.motion()
             self._motion_in[k] = (m.s, m.v, m.a)
@@ -133,10 +138,8 @@ class Master:
             w.bound = hasattr(w.unit, "bind_coupler_loads")
             if w.bound:
                 w.unit.bind_coupler_loads(w.loads)
-            # Under Gauss-Seidel the units write their end motion into the row the exchange takes next (its
-            # Hermite needs no acceleration). Jacobi's exchange takes the start motion while they step: read after.
-            if self._mode == mk.GAUSS_SEIDEL and hasattr(w.unit, "bind_motion"):
-                w.unit.bind_motion(self._motion_in[k], acceleration=False)
+            if hasattr(w.unit, "bind_motion"):
+                w.unit.bind_motion(self._motion_end[k], acceleration=not gauss_seidel)
             else:
                 self._unread.append((k, w.unit))
         self._remote = [w for w in self.wagons if w.finish is not None]
@@ -161,9 +164,11 @@ class Master:
         return self
 
     def _read_motion(self):
-        """(s, v, a) of the carbody alone (full outputs at output instants only), from the units that do not
-        write it into the master's array themselves (bind_motion)."""
+        """The carbody's (s, v, a) at the step's end into the row the exchange takes next: from the units' bound
+        outputs, and from motion() (the carbody alone, full outputs at output instants only) of the others."""
         m = self._motion_in
+        if self._motion_end is not m:
+            m[...] = self._motion_end
         for k, u in self._unread:
             m[k] = u.motion()[1:]
 
