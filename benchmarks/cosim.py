@@ -12,7 +12,9 @@ the mixed run with one and with two detailed wagons (sequential, and parallel), 
   would be booked as master overhead. The replay feeds the loads through the wagon's bound input buffer (as
   the master does). The LTD core alone, the replay, the mixed run with one wagon and the parallel runs are
   each the best of ``--repeats`` runs: the spread between runs on the virtual machine is 5-10 % (up to 40 %
-  for the parallel runs when the host is busy), about the whole budget.
+  for the parallel runs when the host is busy), about the whole budget. All three parts are timed from after
+  their units are initialised (``Results.attrs["wall_time_s"]`` for the runs, after ``initialize`` for the
+  replay), so that building the Exudyn wagon, which the replay does not time, is not booked as overhead.
 - Parallel runs print the whole wall time (process start-up included) and the stepping alone (from after the
   units are initialised, ``Results.attrs["wall_time_s"]``); both ratios are printed.
 - ``master_step_trivial_unit_us`` is a master macro-step with a unit that only counts time (no solver): the
@@ -134,11 +136,11 @@ def timed(**kw):
     return time.perf_counter() - t0, res.attrs["wall_time_s"], res
 
 
-def best(f, repeats):
-    """The least of ``repeats`` wall times of ``f()`` (which returns its wall time first): the figure least
-    disturbed by the rest of the (virtual) machine."""
+def best(f, repeats, key=0):
+    """The result of ``repeats`` calls of ``f()`` whose wall time (item ``key`` of the result) is least: the
+    figure least disturbed by the rest of the (virtual) machine."""
     results = [f() for _ in range(repeats)]
-    return min(results, key=lambda r: r[0])
+    return min(results, key=lambda r: r[key])
 
 
 def main():
@@ -154,8 +156,9 @@ def main():
     print(f"load_average_start: {os.getloadavg()[0]:.2f}  # 1-minute load average before the runs")
     warm, _, _ = timed(t_end=sc.output_interval, detailed=[2], wagon=a.wagon, macro_step=h)
     print(f"warm_up_wall_s: {warm:.2f} s  # first mixed run of the process: imports, kernels, contact table")
-    ltd = best(lambda: timed(t_end=w), a.repeats)[0]
-    print(f"all_simplified_wall_s: {ltd:.3f} s")
+    ltd_run = best(lambda: timed(t_end=w), a.repeats, key=1)
+    ltd = ltd_run[1]
+    print(f"all_simplified_wall_s: {ltd_run[0]:.3f} s  # stepping alone {ltd:.3f} s")
     alone = {i: wagon_alone(a.wagon, i, sc, w, h)[0] for i in (2, 26)}
     for i, t in alone.items():
         print(f"wagon_{i}_alone_wall_s: {t:.2f} s  # at rest, no coupler loads")
@@ -163,8 +166,9 @@ def main():
     _recording.model = a.wagon
     _, _, one_res = timed(t_end=w, detailed=[2], wagon=_recording, macro_step=h)    # records the loads
     recorded = list(_recorded)
-    one = best(lambda: timed(t_end=w, detailed=[2], wagon=a.wagon, macro_step=h), a.repeats)[0]
-    print(f"mixed_one_sequential_wall_s: {one:.2f} s  # best of {a.repeats}")
+    one_run = best(lambda: timed(t_end=w, detailed=[2], wagon=a.wagon, macro_step=h), a.repeats, key=1)
+    one, one_stepping = one_run[0], one_run[1]
+    print(f"mixed_one_sequential_wall_s: {one:.2f} s  # best of {a.repeats}; stepping alone {one_stepping:.3f} s")
     replay, motion = best(lambda: wagon_alone(a.wagon, 2, sc, w, h, loads=recorded), a.repeats)
     same = motion.s == one_res.groups["detailed/vehicle_2"]["carbody_position"][-1]
     print(f"wagon_2_replay_wall_s: {replay:.2f} s  # alone, driven by the coupler loads it saw in the mixed run "
@@ -179,8 +183,10 @@ def main():
     print(f"mixed_two_parallel_wall_s: {par[2][0]:.2f} s  # jacobi, wagon 26 in its own process (start-up included)")
     print(f"mixed_two_parallel_stepping_wall_s: {par[2][1]:.2f} s  # the same run from after initialisation")
     parts = ltd + replay
-    print(f"master_overhead_fraction: {(one - parts) / parts:.3f}  # (mixed one - LTD alone - wagon replay) / (LTD + replay)")
-    print(f"master_overhead_per_macro_step_us: {(one - parts) / round(w / h) * 1e6:.1f} us")
+    extra = one_stepping - parts
+    print(f"master_overhead_fraction: {extra / parts:.3f}  # (mixed one - LTD alone - wagon replay) / (LTD + "
+          "replay), each stepping alone")
+    print(f"master_overhead_per_macro_step_us: {extra / round(w / h) * 1e6:.1f} us")
     trivial = master_step_trivial_unit(sc, 2, h)
     print(f"master_step_trivial_unit_us: {trivial * 1e6:.1f} us  # a macro-step with a solver-free unit (the "
           f"all-simplified run: {ltd / round(w / h) * 1e6:.1f} us a step)")

@@ -44,7 +44,7 @@ import math
 import numba
 from numba import njit
 
-from ltd_core.integrator import OK, STATE_VEH_ROWS, WORK_CON_ROWS, advance, packed_tuples
+from ltd_core.integrator import OK, STATE_VEH_ROWS, WORK_CON_ROWS, advance, model_tuples, state_tuples
 from ltd_core.track_interp import point_and_tangent
 
 GAUSS_SEIDEL, JACOBI = 0, 1
@@ -173,10 +173,10 @@ def exchange_step(mode, extrapolation, n_steps, index, motion, motion_in, forces
     push(motion, motion_in)
     counts[0] = min(counts[0] + 1, motion.shape[1])
     prescribe(mode, extrapolation, index, motion, counts[0], powers, presc)
-    veh, con, loc, trk, st, w = packed_tuples(vf, prescribed, cf, law, tab_n, tabs, l_index, l_delay, l_type,
-                                              traj_n, traj_t, traj_level, trac_dv, trac_force, planar, ds, x, y,
-                                              tx, ty, curvature, gradient, s_min, s_max, step, sv, sc, wv, wc,
-                                              cell, end_ok)
+    veh, con, loc, trk = model_tuples(vf, prescribed, cf, law, tab_n, tabs, l_index, l_delay, l_type, traj_n,
+                                      traj_t, traj_level, trac_dv, trac_force, planar, ds, x, y, tx, ty, curvature,
+                                      gradient, s_min, s_max)
+    st, w = state_tuples(step, sv, sc, wv, wc, cell, end_ok)
     status = advance(dt, n_steps, veh, con, loc, trk, st, w, start_time(step, dt), presc[0], presc[1], presc[2],
                      presc[3], energy, force_limit, info)
     if status != OK:

@@ -352,21 +352,28 @@ def advance(dt, n_steps, veh, con, loc, trk, st, w, presc_t0, presc_s0, presc_v0
     return status
 
 
-@njit(cache=True)
-def packed_tuples(vf, prescribed, cf, law, tab_n, tabs, l_index, l_delay, l_type, traj_n, traj_t, traj_level,
-                  trac_dv, trac_force, planar, ds, x, y, tx, ty, curvature, gradient, s_min, s_max, step, sv, sc,
-                  wv, wc, cell, end_ok):
-    """The named tuples of :func:`advance` from the packed arrays (rows in the orders ``VEH_ROWS``,
-    ``CON_ROWS``, ``TAB_ROWS``, ``STATE_VEH_ROWS``, ``STATE_CON_ROWS``, ``WORK_VEH_ROWS``, ``WORK_CON_ROWS``),
-    as row views made inside compiled code."""
+# The two halves below are inlined into their compiled callers (a call returning some seventy arrays by
+# value cost 0.7 us); numba's inliner takes at most 30 arguments, hence two.
+@njit(cache=True, inline="always")
+def model_tuples(vf, prescribed, cf, law, tab_n, tabs, l_index, l_delay, l_type, traj_n, traj_t, traj_level,
+                 trac_dv, trac_force, planar, ds, x, y, tx, ty, curvature, gradient, s_min, s_max):
+    """The named tuples of :func:`advance` that describe the train and track (``veh, con, loc, trk``) from the
+    packed arrays (rows in the orders ``VEH_ROWS``, ``CON_ROWS``, ``TAB_ROWS``), as row views."""
     veh = VehicleArrays(vf[0], vf[1], vf[2], vf[3], vf[4], vf[5], vf[6], vf[7], vf[8], prescribed)
     con = ConnectionArrays(cf[0], cf[1], cf[2], cf[3], law, tab_n, tabs[0], tabs[1], tabs[2], tabs[3], tabs[4])
     loc = LocoArrays(l_index, l_delay, l_type, traj_n, traj_t, traj_level, trac_dv, trac_force)
     trk = TrackArrays(planar, ds, x, y, tx, ty, curvature, gradient, s_min, s_max)
+    return veh, con, loc, trk
+
+
+@njit(cache=True, inline="always")
+def state_tuples(step, sv, sc, wv, wc, cell, end_ok):
+    """The named tuples of :func:`advance` that evolve (``st, w``) from the packed arrays (rows in the orders
+    ``STATE_VEH_ROWS``, ``STATE_CON_ROWS``, ``WORK_VEH_ROWS``, ``WORK_CON_ROWS``), as row views."""
     st = State(step, sv[0], sv[1], sc[0], sc[1], sc[2], sc[3], sv[2])
     w = Work(wv[0], wv[1], wv[2], wv[3], wv[4], wv[5], wv[6], wv[7], wv[8], wv[9], wv[10], wv[11], wv[12], wv[13],
              wc[0], wc[1], wc[2], wc[3], wc[4], wc[5], wc[6], wc[7], wc[8], wc[9], cell, end_ok)
-    return veh, con, loc, trk, st, w
+    return st, w
 
 
 # 'contract' as advance's own flag: advance is inlined here (see there), and inlined code takes these flags.
@@ -374,14 +381,15 @@ def packed_tuples(vf, prescribed, cf, law, tab_n, tabs, l_index, l_delay, l_type
 def advance_packed(dt, n_steps, presc_t0, force_limit, vf, prescribed, cf, law, tab_n, tabs, l_index, l_delay,
                    l_type, traj_n, traj_t, traj_level, trac_dv, trac_force, planar, ds, x, y, tx, ty, curvature,
                    gradient, s_min, s_max, step, sv, sc, wv, wc, cell, end_ok, presc, energy, info):
-    """:func:`advance` on packed arrays (:func:`packed_tuples`; ``presc`` holds s0, v0, a0, j0).
+    """:func:`advance` on packed arrays (:func:`model_tuples`, :func:`state_tuples`; ``presc`` holds s0, v0, a0,
+    j0).
 
     The named tuples are rebuilt inside compiled code, and :func:`advance` runs on them unchanged: the same
     arithmetic, bit for bit, for a call overhead of about 2 us instead of 15 us.
     """
-    veh, con, loc, trk, st, w = packed_tuples(vf, prescribed, cf, law, tab_n, tabs, l_index, l_delay, l_type,
-                                              traj_n, traj_t, traj_level, trac_dv, trac_force, planar, ds, x, y,
-                                              tx, ty, curvature, gradient, s_min, s_max, step, sv, sc, wv, wc,
-                                              cell, end_ok)
+    veh, con, loc, trk = model_tuples(vf, prescribed, cf, law, tab_n, tabs, l_index, l_delay, l_type, traj_n,
+                                      traj_t, traj_level, trac_dv, trac_force, planar, ds, x, y, tx, ty, curvature,
+                                      gradient, s_min, s_max)
+    st, w = state_tuples(step, sv, sc, wv, wc, cell, end_ok)
     return advance(dt, n_steps, veh, con, loc, trk, st, w, presc_t0, presc[0], presc[1], presc[2], presc[3],
                    energy, force_limit, info)
