@@ -10,11 +10,12 @@ the mixed run with one and with two detailed wagons (sequential, and parallel), 
   saw in the mixed run*: the same inputs, so the same trajectory to the bit (checked), hence the same work for
   the solver. The wagon alone at rest (also printed) does less work (no creep, no suspension motion), which
   would be booked as master overhead. The replay feeds the loads through the wagon's bound input buffer (as
-  the master does). The LTD core alone, the replay, the mixed run with one wagon and the parallel runs are
-  each the best of ``--repeats`` runs: the spread between runs on the virtual machine is 5-10 % (up to 40 %
-  for the parallel runs when the host is busy), about the whole budget. All three parts are timed from after
-  their units are initialised (``Results.attrs["wall_time_s"]`` for the runs, after ``initialize`` for the
-  replay), so that building the Exudyn wagon, which the replay does not time, is not booked as overhead.
+  the master does). The LTD core alone, the replay, the mixed run with one wagon, the parallel runs and the
+  sweeps are each the best of ``--repeats`` runs: the spread between runs on the virtual machine is 5-10 %
+  (up to 40 % for the parallel runs and the sweeps when the host is busy), about the whole budget. All three
+  parts are timed from after their units are initialised (``Results.attrs["wall_time_s"]`` for the runs,
+  after ``initialize`` for the replay), so that building the Exudyn wagon, which the replay does not time,
+  is not booked as overhead.
 - Parallel runs print the whole wall time (process start-up included) and the stepping alone (from after the
   units are initialised, ``Results.attrs["wall_time_s"]``); both ratios are printed.
 - ``master_step_trivial_unit_us`` is a master macro-step with a unit that only counts time (no solver): the
@@ -148,7 +149,7 @@ def main():
     ap.add_argument("--wagon", default="detailed")
     ap.add_argument("--window", type=float, default=20.0)
     ap.add_argument("--macro-step", type=float, default=0.001)
-    ap.add_argument("--repeats", type=int, default=3, help="runs of each timed run but the sweeps (best kept)")
+    ap.add_argument("--repeats", type=int, default=3, help="runs of each timed run (best kept)")
     a = ap.parse_args()
     sc = load_scenario("benchmark-curved")
     w, h = a.window, a.macro_step
@@ -195,13 +196,15 @@ def main():
     print(f"parallel_two_wagons_stepping_ratio: {par[2][1] / one:.3f}  # the same without process start-up")
     with tempfile.TemporaryDirectory() as d:
         kw = dict(t_end=w, wagon=a.wagon, macro_step=h)
-        t0 = time.perf_counter()
-        sweep(sc, "2:6", output_dir=pathlib.Path(d) / "w1", workers=1, **kw)
-        s1 = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        sweep(sc, "2:6", output_dir=pathlib.Path(d) / "w2", workers=2, **kw)
-        s2 = time.perf_counter() - t0
-    print(f"sweep_1_worker_wall_s: {s1:.2f} s  # 4 cases of {w} s")
+        runs = iter(range(1_000_000))
+
+        def swept(workers):
+            t0 = time.perf_counter()      # a directory of its own: a sweep resumes, it would redo nothing
+            sweep(sc, "2:6", output_dir=pathlib.Path(d) / f"run{next(runs)}", workers=workers, **kw)
+            return (time.perf_counter() - t0,)
+        s1 = best(lambda: swept(1), a.repeats)[0]
+        s2 = best(lambda: swept(2), a.repeats)[0]
+    print(f"sweep_1_worker_wall_s: {s1:.2f} s  # 4 cases of {w} s, best of {a.repeats}")
     print(f"sweep_2_workers_wall_s: {s2:.2f} s")
     print(f"sweep_speedup_2_workers: {s1 / s2:.2f}")
     print(f"load_average_end: {os.getloadavg()[0]:.2f}")
