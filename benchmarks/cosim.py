@@ -12,7 +12,9 @@ the mixed run with one and with two detailed wagons (sequential, and parallel), 
   would be booked as master overhead. The replay feeds the loads through the wagon's bound input buffer (as
   the master does). The LTD core alone, the replay, the mixed run with one wagon, the parallel runs and the
   sweeps are each the best of ``--repeats`` runs: the spread between runs on the virtual machine is 5-10 %
-  (up to 40 % for the parallel runs and the sweeps when the host is busy), about the whole budget. All three
+  (up to 40 % for the parallel runs and the sweeps when the host is busy), about the whole budget. The runs a
+  ratio compares are interleaved (mixed, LTD, replay, mixed, ...; one sequential, two parallel, ...; one
+  worker, two workers, ...), so that a slow spell of the host falls on both sides alike. All three
   parts are timed from after their units are initialised (``Results.attrs["wall_time_s"]`` for the runs,
   after ``initialize`` for the replay), so that building the Exudyn wagon, which the replay does not time,
   is not booked as overhead.
@@ -140,8 +142,17 @@ def timed(**kw):
 def best(f, repeats, key=0):
     """The result of ``repeats`` calls of ``f()`` whose wall time (item ``key`` of the result) is least: the
     figure least disturbed by the rest of the (virtual) machine."""
-    results = [f() for _ in range(repeats)]
-    return min(results, key=lambda r: r[key])
+    return interleaved([f], repeats, key)[0]
+
+
+def interleaved(fs, repeats, key=0):
+    """:func:`best` of each of ``fs``, their calls taken in turn (f0, f1, ..., f0, f1, ...): the runs whose
+    times a ratio compares meet the same spells of a busy host."""
+    results = [[] for _ in fs]
+    for _ in range(repeats):
+        for f, r in zip(fs, results):
+            r.append(f())
+    return [min(r, key=lambda x: x[key]) for r in results]
 
 
 def main():
@@ -157,29 +168,31 @@ def main():
     print(f"load_average_start: {os.getloadavg()[0]:.2f}  # 1-minute load average before the runs")
     warm, _, _ = timed(t_end=sc.output_interval, detailed=[2], wagon=a.wagon, macro_step=h)
     print(f"warm_up_wall_s: {warm:.2f} s  # first mixed run of the process: imports, kernels, contact table")
-    ltd_run = best(lambda: timed(t_end=w), a.repeats, key=1)
-    ltd = ltd_run[1]
-    print(f"all_simplified_wall_s: {ltd_run[0]:.3f} s  # stepping alone {ltd:.3f} s")
     alone = {i: wagon_alone(a.wagon, i, sc, w, h)[0] for i in (2, 26)}
-    for i, t in alone.items():
-        print(f"wagon_{i}_alone_wall_s: {t:.2f} s  # at rest, no coupler loads")
     _recorded.clear()
     _recording.model = a.wagon
     _, _, one_res = timed(t_end=w, detailed=[2], wagon=_recording, macro_step=h)    # records the loads
     recorded = list(_recorded)
-    one_run = best(lambda: timed(t_end=w, detailed=[2], wagon=a.wagon, macro_step=h), a.repeats, key=1)
+    one_run, ltd_run, (replay, motion) = interleaved([
+        lambda: timed(t_end=w, detailed=[2], wagon=a.wagon, macro_step=h),
+        lambda: timed(t_end=w),
+        lambda: wagon_alone(a.wagon, 2, sc, w, h, loads=recorded)], a.repeats, key=1)
+    ltd = ltd_run[1]
+    print(f"all_simplified_wall_s: {ltd_run[0]:.3f} s  # stepping alone {ltd:.3f} s")
+    for i, t in alone.items():
+        print(f"wagon_{i}_alone_wall_s: {t:.2f} s  # at rest, no coupler loads")
     one, one_stepping = one_run[0], one_run[1]
     print(f"mixed_one_sequential_wall_s: {one:.2f} s  # best of {a.repeats}; stepping alone {one_stepping:.3f} s")
-    replay, motion = best(lambda: wagon_alone(a.wagon, 2, sc, w, h, loads=recorded), a.repeats)
     same = motion.s == one_res.groups["detailed/vehicle_2"]["carbody_position"][-1]
     print(f"wagon_2_replay_wall_s: {replay:.2f} s  # alone, driven by the coupler loads it saw in the mixed run "
           f"({'the same' if same else 'NOT the same'} end position, bit for bit; best of {a.repeats})")
     two, _, _ = timed(t_end=w, detailed=[2, 26], wagon=a.wagon, macro_step=h)
     print(f"mixed_two_sequential_wall_s: {two:.2f} s")
     par = {}
-    for det in ([2], [2, 26]):
-        par[len(det)] = best(lambda: timed(t_end=w, detailed=det, wagon=a.wagon, macro_step=h, order="jacobi",
-                                           parallel=True), a.repeats)
+    seq, par[1], par[2] = interleaved(
+        [lambda: timed(t_end=w, detailed=[2], wagon=a.wagon, macro_step=h)] +
+        [lambda det=det: timed(t_end=w, detailed=det, wagon=a.wagon, macro_step=h, order="jacobi", parallel=True)
+         for det in ([2], [2, 26])], a.repeats)
     print(f"mixed_one_parallel_wall_s: {par[1][0]:.2f} s  # jacobi, the wagon stepped beside the LTD core")
     print(f"mixed_two_parallel_wall_s: {par[2][0]:.2f} s  # jacobi, wagon 26 in its own process (start-up included)")
     print(f"mixed_two_parallel_stepping_wall_s: {par[2][1]:.2f} s  # the same run from after initialisation")
@@ -192,8 +205,9 @@ def main():
     print(f"master_step_trivial_unit_us: {trivial * 1e6:.1f} us  # a macro-step with a solver-free unit (the "
           f"all-simplified run: {ltd / round(w / h) * 1e6:.1f} us a step)")
     print(f"parallel_two_wagons_per_macro_step_us: {par[2][1] / round(w / h) * 1e6:.1f} us  # stepping alone")
-    print(f"parallel_two_wagons_ratio: {par[2][0] / one:.3f}  # two wagons in parallel / one wagon sequential")
-    print(f"parallel_two_wagons_stepping_ratio: {par[2][1] / one:.3f}  # the same without process start-up")
+    print(f"parallel_two_wagons_ratio: {par[2][0] / seq[0]:.3f}  # two wagons in parallel / one wagon sequential "
+          f"({seq[0]:.2f} s in these turns)")
+    print(f"parallel_two_wagons_stepping_ratio: {par[2][1] / seq[1]:.3f}  # the same from after initialisation")
     with tempfile.TemporaryDirectory() as d:
         kw = dict(t_end=w, wagon=a.wagon, macro_step=h)
         runs = iter(range(1_000_000))
@@ -202,8 +216,7 @@ def main():
             t0 = time.perf_counter()      # a directory of its own: a sweep resumes, it would redo nothing
             sweep(sc, "2:6", output_dir=pathlib.Path(d) / f"run{next(runs)}", workers=workers, **kw)
             return (time.perf_counter() - t0,)
-        s1 = best(lambda: swept(1), a.repeats)[0]
-        s2 = best(lambda: swept(2), a.repeats)[0]
+        (s1,), (s2,) = interleaved([lambda: swept(1), lambda: swept(2)], a.repeats)
     print(f"sweep_1_worker_wall_s: {s1:.2f} s  # 4 cases of {w} s, best of {a.repeats}")
     print(f"sweep_2_workers_wall_s: {s2:.2f} s")
     print(f"sweep_speedup_2_workers: {s1 / s2:.2f}")
