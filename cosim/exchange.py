@@ -18,6 +18,7 @@ Layout (8-byte slots): 0 request counter (written by the master), 1 reply counte
 """
 from __future__ import annotations
 
+import math
 import mmap
 import os
 import platform
@@ -114,13 +115,15 @@ class Waiter:
     runnable task, a niced batch job included, for its time slice (the handover then took some 200 us instead
     of 1 us). Should the other side share this CPU (the machine loaded), that poll only delays it: a poll
     that ran out is not tried again for the next :data:`BUSY_BACKOFF` waits. Then it polls yielding the CPU,
-    up to :data:`SPIN_TIME` in all, then naps on the pipe, with timeouts growing to :data:`MAX_NAP`.
+    up to :data:`SPIN_TIME` in all, then naps on the pipe, with timeouts growing to :data:`MAX_NAP`, until
+    ``timeout``.
     """
 
     def __init__(self):
         self._skip = 0
 
-    def __call__(self, ready, conn) -> bool:
+    def __call__(self, ready, conn, timeout: float = math.inf) -> bool:
+        """Raises TimeoutError when neither came within ``timeout`` [s]."""
         if ready():
             return True
         clock = time.perf_counter
@@ -154,3 +157,5 @@ class Waiter:
             if ready():
                 return True
             nap = min(2.0 * nap, MAX_NAP)
+            if clock() - start > timeout:
+                raise TimeoutError(f"no answer within {timeout} s")

@@ -32,6 +32,14 @@ from cosim.errors import CosimError
 from wagon_exudyn.unit import CarbodyMotion, check_motion_buffer
 
 
+#: Longest wait [s] for a wagon process's answer to any call before it is taken as stuck and stopped. A wagon
+#: answers a step in milliseconds and builds its model in seconds (a spawned process also imports and loads
+#: its compiled kernels; compiling them afresh takes a minute or two): ten minutes is a hang, not a slow model.
+ANSWER_TIMEOUT_S = 600.0
+#: Longest wait [s] for a wagon process to answer ``close`` (it ends a step under way first) and end.
+CLOSE_TIMEOUT_S = 5.0
+
+
 def _failure(exc, unit) -> tuple:
     """The error message of a failed call: the exception, its traceback, and the wagon's time [s] (or None)."""
     return ("error", exc, traceback.format_exc(), getattr(unit, "time", None))
@@ -133,9 +141,16 @@ class ProcessUnit:
         Vehicle index of the wagon.
     scenario : scenarios.loader.Scenario
         Sent to the child as its validated data.
+    timeout : float or None
+        Longest wait [s] for an answer (default :data:`ANSWER_TIMEOUT_S`): a process that gives none in that
+        time is stopped and the call raises :class:`cosim.errors.CosimError` (a stuck wagon must not hang the
+        run, or a sweep's worker, for ever).
     """
 
-    def __init__(self, factory, index, scenario):
+    def __init__(self, factory, index, scenario, timeout: float | None = None):
+        self.timeout = ANSWER_TIMEOUT_S if timeout is None else float(timeout)
+        if not self.timeout > 0:            # before the process starts: nothing to clean up
+            raise CosimError(f"timeout: {timeout} s is not allowed; it must be > 0")
         method = start_method()
         ctx = mp.get_context(method)
         self._conn, child = ctx.Pipe()
@@ -171,9 +186,24 @@ class ProcessUnit:
                           f"(exit code {self._proc.exitcode})" + ("" if self._time is None else
                                                                    f", in the step from t = {self._time:.4f} s"))
 
+    def _stuck(self, what):
+        """The error of a process that gave no answer in time; the process is stopped."""
+        self._proc.terminate()
+        self._proc.join(1.0)
+        if self._proc.is_alive():
+            self._proc.kill()
+            self._proc.join(1.0)
+        self._pending.clear()
+        self._shared_step = False
+        return CosimError(f"no answer within {self.timeout:g} s from the process of {self._where(what)}: it hung "
+                          "and was stopped (a wagon answers a step in milliseconds; the limit is ProcessUnit's "
+                          "timeout, cosim.parallel.ANSWER_TIMEOUT_S)")
+
     def _reply(self):
         what = self._pending.pop(0)
         try:
+            if not self._conn.poll(self.timeout):
+                raise self._stuck(what)
             msg = self._conn.recv()
         except (EOFError, OSError):
             raise self._died(what) from None
@@ -265,7 +295,11 @@ class ProcessUnit:
         self._stepping = False
         if self._shared_step:
             self._shared_step = False
-            if not self._wait(self._channel.answered, self._conn):
+            try:
+                answered = self._wait(self._channel.answered, self._conn, self.timeout)
+            except TimeoutError:
+                raise self._stuck("do_step") from None
+            if not answered:
                 self._drain()             # the error (raised) or the end of the process
                 raise CosimError(f"the process of {self._where('do_step')} answered out of turn")
             self._pending.pop()
@@ -307,12 +341,15 @@ class ProcessUnit:
             self._pending.remove("do_step")
             self._shared_step = False
         if self._proc.is_alive():
+            timeout, self.timeout = self.timeout, min(self.timeout, CLOSE_TIMEOUT_S)
             try:
                 self._stepping = False
-                self._call("close")
+                self._call("close")           # a process that does not answer in time is stopped
             except Exception:
                 pass
-            self._proc.join(5.0)
+            finally:
+                self.timeout = timeout
+            self._proc.join(CLOSE_TIMEOUT_S)
             if self._proc.is_alive():
                 self._proc.terminate()
         if self._channel is not None:

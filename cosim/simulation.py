@@ -309,9 +309,14 @@ class Simulation:
             if writer is not None:
                 writer.close(complete=False, message=str(exc))
             raise
-        except BaseException:
+        except BaseException as exc:      # an error (a hung wagon process, say) or an interrupt: its text
+            try:
+                flush()                   # the output instants reached are kept
+            except Exception:             # the error came from writing them: the file keeps what it holds
+                pass
             if writer is not None:
-                writer.close(complete=False, message="interrupted")
+                text = str(exc)
+                writer.close(complete=False, message=f"{type(exc).__name__}: {text}" if text else "interrupted")
             raise
         finally:
             if self.master is not None:

@@ -121,6 +121,100 @@ def test_a_wagon_process_that_dies_raises_with_its_time_instead_of_hanging(share
         u.close()
 
 
+def _hangs_on_second_step(index, scenario):
+    """A stand-in whose process hangs at its second step (a deadlock in compiled code), and in outputs()."""
+    import time
+    unit = WAGON_MODELS["standin"](index, scenario)
+    step = unit.do_step
+    unit.do_step = lambda h: time.sleep(3600) if unit.time > 0.5 * h else step(h)
+    unit.outputs = lambda: time.sleep(3600)
+    return unit
+
+
+@pytest.mark.parametrize("shared", [False, True], ids=["pipe", "shared-memory"])
+def test_a_wagon_process_that_hangs_is_stopped_after_the_timeout_with_vehicle_and_time(shared):
+    """A step that never answers, posted in shared memory or over the pipe, raises after the timeout with the
+    wagon's vehicle and the step's start time, and the process is stopped; so is a hung call of another kind."""
+    import signal
+    import time
+
+    units = []
+
+    def hung(signum, frame):          # a hang of the test itself (the timeout broken) fails instead
+        units[-1]._proc.kill()
+        raise AssertionError("the hung wagon process hung the caller too")
+    signal.signal(signal.SIGALRM, hung)
+    signal.alarm(30)
+    sc = load_scenario("benchmark-curved")
+    for call in ("do_step", "outputs"):
+        u = ProcessUnit(_hangs_on_second_step, 3, sc, timeout=0.5)
+        units.append(u)
+        try:
+            u.initialize(0.0, 3000.0, 2.0)
+            if shared:
+                u.set_coupler_loads(*_LOADS)
+            u.do_step(2e-3)
+            assert u._shared_step is False and u.motion().time == pytest.approx(2e-3)
+            if shared:
+                u.set_coupler_loads(*_LOADS)
+            t0 = time.perf_counter()
+            with pytest.raises(CosimError, match=rf"no answer within 0\.5 s from the process of the wagon at "
+                                                 rf"vehicle 3, during {call} from t = 0\.0020 s: it hung"):
+                u.do_step(2e-3) if call == "do_step" else u.outputs()
+            assert time.perf_counter() - t0 < 5.0
+            assert not u._proc.is_alive()
+        finally:
+            u.close()
+    signal.alarm(0)
+
+
+def test_closing_a_wagon_process_hung_in_a_step_stops_it_without_waiting_for_the_step(monkeypatch):
+    import time
+    import cosim.parallel as parallel
+    monkeypatch.setattr(parallel, "CLOSE_TIMEOUT_S", 0.5)
+    sc = load_scenario("benchmark-curved")
+    u = ProcessUnit(_hangs_on_second_step, 3, sc)
+    u.initialize(0.0, 3000.0, 2.0)
+    u.do_step(2e-3)
+    u.set_coupler_loads(*_LOADS)
+    u.start_step(2e-3)                  # hangs in the process
+    t0 = time.perf_counter()
+    u.close()
+    assert time.perf_counter() - t0 < 3.0 and not u._proc.is_alive()
+
+
+def _hangs_in_its_process_after_0_2_s(index, scenario):
+    """A stand-in that hangs from t = 0.2 s when it runs in a wagon process (in the main process it does not)."""
+    import multiprocessing
+    import time
+    unit = WAGON_MODELS["standin"](index, scenario)
+    step = unit.do_step
+    child = multiprocessing.parent_process() is not None
+    unit.do_step = lambda h: time.sleep(3600) if child and unit.time > 0.2 else step(h)
+    return unit
+
+
+def test_a_mixed_run_whose_wagon_process_hangs_stops_with_the_error_in_its_results_file(tmp_path, monkeypatch):
+    import cosim
+    import cosim.parallel as parallel
+    from cosim.results import open_results
+    monkeypatch.setattr(parallel, "ANSWER_TIMEOUT_S", 1.0)
+    out = tmp_path / "hung.h5"
+    with pytest.raises(CosimError, match=r"no answer within 1 s from the process of the wagon at vehicle 26, "
+                                         r"during do_step from t = 0\.20\d\d s: it hung"):
+        cosim.run("benchmark-curved", t_end=1.0, detailed=[2, 26], wagon=_hangs_in_its_process_after_0_2_s,
+                  order="jacobi", parallel=True, output=out)
+    res = open_results(out)
+    assert not res.complete and res.attrs["status_message"].startswith("CosimError: no answer within 1 s")
+    assert res.time[0] == 0.0
+
+
+def test_process_unit_timeout_must_be_positive():
+    sc = load_scenario("benchmark-curved")
+    with pytest.raises(CosimError, match=r"timeout: 0 s is not allowed; it must be > 0"):
+        ProcessUnit(WAGON_MODELS["standin"], 3, sc, timeout=0)
+
+
 def test_steps_go_through_shared_memory_in_a_forked_process_and_other_loads_over_the_pipe():
     """The master's loads (tuples of floats) are posted in shared memory, bit for bit; any other form (arrays,
     fewer rows) goes over the pipe; both give the in-process unit's motion."""
