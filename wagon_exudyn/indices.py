@@ -11,6 +11,7 @@ import collections
 import math
 
 import numpy as np
+from numba import njit
 
 from ltd_core.errors import InstabilityError, ModelError
 
@@ -55,49 +56,116 @@ class SlidingMean:
 
     ``push(s, v)`` adds a sample at position ``s`` [m] (non-decreasing) and returns the mean of ``v`` over the
     last ``window`` metres, the same trapezoidal mean as :func:`sliding_mean` over all samples so far.
+    :meth:`push_y_q` adds the wheels' Y/Q from a force table without returning the mean (the wagon's step).
     :meth:`take_peak` returns the largest mean (per component) since the previous call and starts a new one.
+
+    The samples of the window sit in a ring of arrays worked by compiled code (:func:`_push`): a sample
+    costs about a microsecond. The ring doubles when full (a train at rest keeps every sample: they never
+    leave a window that does not move).
     """
 
-    def __init__(self, n: int, window: float = 2.0):
-        from collections import deque
+    def __init__(self, n: int, window: float = 2.0, capacity: int = 512):
         self.window = float(window)
-        self._pts = deque()                    # (s, v, area of the trapezoid ending here)
-        self._area = np.zeros(n)               # integral over the retained span
-        self._s0 = None
+        self._s = np.zeros(capacity)                  # the retained samples' positions, oldest at _meta[0]
+        self._v = np.zeros((capacity, n))             # their values
+        self._seg = np.zeros((capacity, n))           # the area of the trapezoid ending at each
+        self._meta = np.zeros(2, dtype=np.int64)      # (index of the oldest, how many)
+        self._area = np.zeros(n)                      # integral over the retained span
+        self._s0 = np.zeros(1)                        # the first sample's position
         self._peak = np.full(n, -np.inf)
+        self._mean = np.zeros(n)
+        self._ratio = np.zeros(n)
+
+    def _room(self):
+        """Double the ring if it is full, its samples in order from the oldest."""
+        cap = self._s.shape[0]
+        if self._meta[1] < cap:
+            return
+        order = (self._meta[0] + np.arange(cap)) % cap
+        self._s = np.concatenate([self._s[order], np.zeros(cap)])
+        self._v = np.concatenate([self._v[order], np.zeros_like(self._v)])
+        self._seg = np.concatenate([self._seg[order], np.zeros_like(self._seg)])
+        self._meta[0] = 0
 
     def push(self, s: float, v) -> np.ndarray:
-        v = np.asarray(v, float)
-        pts = self._pts
-        if not pts:
-            self._s0 = s
-            pts.append((s, v, np.zeros_like(v)))
-            mean = v.copy()
-        else:
-            s1, v1, _ = pts[-1]
-            seg = 0.5 * (v + v1) * (s - s1)
-            pts.append((s, v, seg))
-            self._area = self._area + seg
-            lo = s - self.window
-            # drop whole segments below the window's lower edge (keep the one it cuts)
-            while len(pts) > 2 and pts[1][0] <= lo:
-                self._area = self._area - pts[1][2]
-                pts.popleft()
-            if s - self._s0 <= self.window:
-                length = s - self._s0
-                mean = v.copy() if length <= 0 else self._area / length
-            else:
-                (sa, va, _), (sb, vb, segb) = pts[0], pts[1]
-                f = (lo - sa) / (sb - sa)
-                v_lo = va + f * (vb - va)
-                cut = 0.5 * (va + v_lo) * (lo - sa)          # the part of the first segment below lo
-                mean = (self._area - cut) / self.window
-        self._peak = np.fmax(self._peak, mean)
-        return mean
+        self._room()
+        _push(float(s), np.asarray(v, float), self._s, self._v, self._seg, self._meta, self._area, self._s0,
+              self._peak, self.window, self._mean)
+        return self._mean.copy()
+
+    def push_y_q(self, s: float, wheels: np.ndarray, y_col: int, q_col: int):
+        """Add the sample Y/Q = ``wheels[:, y_col] / wheels[:, q_col]`` per wheel at ``s`` [m] (0 for a wheel
+        whose Q is not positive: a lifted wheel)."""
+        self._room()
+        _push_y_q(float(s), wheels, y_col, q_col, self._ratio, self._s, self._v, self._seg, self._meta,
+                  self._area, self._s0, self._peak, self.window, self._mean)
 
     def take_peak(self) -> np.ndarray:
         peak, self._peak = self._peak, np.full_like(self._peak, -np.inf)
         return np.where(np.isfinite(peak), peak, np.nan)
+
+
+@njit(cache=True, fastmath=False)
+def _push(s, v, ps, pv, pseg, meta, area, s0, peak, window, mean):
+    """One sample into the ring (see :class:`SlidingMean`); its window's mean into ``mean``, the running peak
+    into ``peak``. The ring must have room for one more (``SlidingMean._room``)."""
+    cap = ps.shape[0]
+    n = v.shape[0]
+    head, count = meta[0], meta[1]
+    if count == 0:
+        s0[0] = s
+        k = head
+        ps[k] = s
+        for j in range(n):
+            pv[k, j] = v[j]
+            pseg[k, j] = 0.0
+            mean[j] = v[j]
+        count = 1
+    else:
+        last = (head + count - 1) % cap
+        s1 = ps[last]
+        k = (head + count) % cap
+        ps[k] = s
+        for j in range(n):
+            seg = 0.5 * (v[j] + pv[last, j]) * (s - s1)
+            pv[k, j] = v[j]
+            pseg[k, j] = seg
+            area[j] = area[j] + seg
+        count += 1
+        lo = s - window
+        # drop whole segments below the window's lower edge (keep the one it cuts)
+        while count > 2 and ps[(head + 1) % cap] <= lo:
+            second = (head + 1) % cap
+            for j in range(n):
+                area[j] = area[j] - pseg[second, j]
+            head = second
+            count -= 1
+        if s - s0[0] <= window:
+            length = s - s0[0]
+            for j in range(n):
+                mean[j] = v[j] if length <= 0 else area[j] / length
+        else:
+            a, b = head, (head + 1) % cap
+            sa, sb = ps[a], ps[b]
+            f = (lo - sa) / (sb - sa)
+            for j in range(n):
+                va = pv[a, j]
+                v_lo = va + f * (pv[b, j] - va)
+                cut = 0.5 * (va + v_lo) * (lo - sa)          # the part of the first segment below lo
+                mean[j] = (area[j] - cut) / window
+    meta[0], meta[1] = head, count
+    for j in range(n):                 # np.fmax: a NaN on one side gives the other
+        m, p = mean[j], peak[j]
+        if m > p or p != p:
+            peak[j] = m
+
+
+@njit(cache=True, fastmath=False)
+def _push_y_q(s, wheels, y_col, q_col, ratio, ps, pv, pseg, meta, area, s0, peak, window, mean):
+    for i in range(ratio.shape[0]):
+        q = wheels[i, q_col]
+        ratio[i] = wheels[i, y_col] / q if q > 0.0 else 0.0
+    _push(s, ratio, ps, pv, pseg, meta, area, s0, peak, window, mean)
 
 
 class DerailmentMonitor:

@@ -28,6 +28,7 @@ import math
 from typing import NamedTuple
 
 import numpy as np
+from numba import njit
 
 from ltd_core.connection_laws import ConnectionLaw, ConnectionType
 from ltd_core.errors import ModelError
@@ -50,6 +51,20 @@ def check_motion_buffer(buffer):
     if not (isinstance(buffer, np.ndarray) and buffer.shape == (3,) and buffer.dtype == np.float64):
         raise ModelError(f"motion output: a buffer of shape {getattr(buffer, 'shape', None)} is not allowed; it "
                          "must be a float64 array of shape (3,) for (s, v, a)")
+
+
+@njit(cache=True, fastmath=False)
+def coupler_power(t, t0, coef, v_front, lat_front, v_rear, lat_rear):
+    """Power [W] at time ``t`` [s] of the coupler load polynomials ``coef`` (2 ends, 3 coefficients in
+    ``t - t0``, 2 components; the form of :class:`CouplerLoads`) on coupling points moving at (along, across)
+    velocities [m/s]."""
+    tau = t - t0
+    vel = ((v_front, lat_front), (v_rear, lat_rear))
+    p = 0.0
+    for end in range(2):
+        for comp in range(2):
+            p += (coef[end, 0, comp] + tau * (coef[end, 1, comp] + 0.5 * tau * coef[end, 2, comp])) * vel[end][comp]
+    return p
 
 
 class CouplerLoads:
@@ -127,15 +142,9 @@ class CouplerLoads:
 
     def power(self, t: float, velocities) -> float:
         """Power [W] of the forces at time t on coupling points moving at ``velocities`` ((front long, lat),
-        (rear long, lat)) [m/s] (plain floats: a hot path)."""
-        tau = t - self.t0
-        c = self.coef.ravel().tolist()       # flat index = 6 end + 2 coefficient + component
-        p = 0.0
-        for end in (0, 1):
-            for comp in (0, 1):
-                i = 6 * end + comp
-                p += (c[i] + tau * (c[i + 2] + 0.5 * tau * c[i + 4])) * velocities[end][comp]
-        return p
+        (rear long, lat)) [m/s]."""
+        (vf, lf), (vr, lr) = velocities
+        return coupler_power(t, self.t0, self.coef, float(vf), float(lf), float(vr), float(lr))
 
     def longitudinal_sum(self, t: float) -> float:
         """Sum of the longitudinal forces of both ends [N] at time t [s] (plain floats: a hot path)."""

@@ -38,12 +38,13 @@ from exudyn.itemInterface import MarkerBodyRigid, ObjectGenericODE2, RigidBodySp
 from exudyn.utilities import RigidBodyInertia
 
 from ltd_core.errors import InstabilityError, ModelError
-from ltd_core.resistance import CURVING_N_PER_KG_M, V_REST, davis_coefficients
+from ltd_core.resistance import davis_coefficients
 from ltd_core.track_interp import interp_linear, point_and_tangent
 from wagon_exudyn import wagon_forces as wf
 from wagon_exudyn.contact_kernel import N_OUT, OUT
 from wagon_exudyn.indices import SlidingMean
 from wagon_exudyn.parameters import G, WEDGE_LAWS, WagonParameters, freight_wagon
+from wagon_exudyn.step_start import running_resistance, start_of_step
 from wagon_exudyn.stepping import quiet_settings, set_coordinates
 from wagon_exudyn.unit import FRONT, REAR, CarbodyMotion, WagonUnit
 from wagon_exudyn.wedge_equivalent import EquivalentWedge
@@ -52,6 +53,7 @@ from wagon_exudyn.wedge_equivalent import EquivalentWedge
 WHEELS = tuple(f"{a}{s}" for a in range(1, 5) for s in "RL")
 _Q, _Y = OUT.index("Q"), OUT.index("Y")
 _NFL, _CLAMP, _DISS = OUT.index("N_flange"), OUT.index("clamped"), OUT.index("dissipation")
+_RESISTANCE = wf.MISC.index("resistance")     # the slot of _misc holding the step's running resistance [N]
 #: Distance between the rail centres for cant [m] (1435 mm gauge, UIC 60 head).
 RAIL_SPACING = 1.5
 
@@ -116,7 +118,7 @@ class DetailedWagon(WagonUnit):
         self._mbs = None
         self._step = 0
         mass = self.p.total_mass
-        self._davis = tuple(float(c) for c in davis_coefficients(mass, 4, 1.0))
+        self._davis_arr = np.array([float(c) for c in davis_coefficients(mass, 4, 1.0)])   # c0, c1, c2
 
     # ---- model ----------------------------------------------------------------------------------------------
     def _layout(self):
@@ -283,15 +285,18 @@ class DetailedWagon(WagonUnit):
             self._side, self._cparams, self._fric, self._wedge_p, self._wedge_state, self._wedge_out, self._bearers,
             self._misc, self.loads.t0, self.loads.coef)
 
+    # Exudyn hands the user functions the coordinates as lists of floats: np.fromiter makes the arrays in 1 us
+    # where np.asarray takes 3 (two a call, about two calls a step: 4 us of a 105 us step at rest).
     def _force_uf(self, mbs, t, item, q, qt):
         t -= self._shift
-        wf.generalized_forces(np.asarray(q), np.asarray(qt), t, *self._args(), self._f, self._wheels, self._work)
+        wf.generalized_forces(np.fromiter(q, float), np.fromiter(qt, float), t, *self._args(), self._f, self._wheels,
+                              self._work)
         return self._f
 
     def _jac_uf(self, mbs, t, item, q, qt, fq, fqt):
         t -= self._shift
-        wf.jacobian(np.array(q), np.array(qt), t, *self._args(), self._cols, self._vcols, fq, fqt, self._jac, self._f,
-                    self._f1, self._wheels_j, self._work_j)
+        wf.jacobian(np.fromiter(q, float), np.fromiter(qt, float), t, *self._args(), self._cols, self._vcols, fq, fqt,
+                    self._jac, self._f, self._f1, self._wheels_j, self._work_j)
         return self._jac
 
     # ---- initial placement on the track ----------------------------------------------------------------------
@@ -383,41 +388,34 @@ class DetailedWagon(WagonUnit):
         t -= self._shift
         q, qt = self._body_state()
         self._paused_state = None        # the solver moves on from here
-        # the previous step has converged at q: advance the wedges' stick-slip state once
-        wf.wedge_update(q, qt, self._ref, self._fric, self._wedge_p, self._wedge_state)
-        s_f, v_f = self._frame_at(t)
-        # The frame follows the carbody as a critically damped second-order filter (1 rad/s): the carbody
-        # stays within metres of the origin whatever the train does.
-        x_c, v_c = q[0], qt[0]
-        self._frame[:] = (t, s_f, v_f, 1.0 * x_c + 2.0 * v_c)
+        # The previous step has converged at q: the wedges' stick-slip state, the frame, the energy accounts
+        # and this step's running resistance, in one compiled call (wagon_exudyn.step_start). The coupler work
+        # is booked there too unless a drive or a kinematic input set this step's loads first (below).
+        plain = (self.speed is None or self.coupler_force == 0.0) and self._links is None
+        s, v, self.dissipated, self.resistance_work, work = start_of_step(
+            t, q, qt, self._ref, self._fric, self._wedge_p, self._wedge_state, self._frame, self._wheels, _DISS,
+            self.step_size, self.use_resistance, self._davis_arr, self.p.total_mass, self._tb.ds,
+            self._tb.curvature, self._tb.gradient, self._misc, _RESISTANCE, plain, self.p.coupling_offset,
+            self.loads.t0, self.loads.coef, self.dissipated, self.resistance_work, self.coupler_work)
         # EN 14363's 2 m sliding mean of Y/Q, online: the wheel forces of the step just finished (the solver's
         # last evaluation) against the distance run (a lifted wheel counts as Y/Q = 0), every 5th step (5 mm
-        # apart at 1 m/s, 0.1 m at 80 km/h: fine for a 2 m window; each sample costs some 10 us)
+        # apart at 1 m/s, 0.1 m at 80 km/h: fine for a 2 m window)
         self._n_steps += 1
         if self._n_steps % 5 == 0:
-            qw, yw = self._wheels[:, _Q], self._wheels[:, _Y]
-            self._yq_2m.push(s_f + x_c, np.where(qw > 0.0, yw / np.where(qw > 0.0, qw, 1.0), 0.0))
-        # energy: creep dissipation over the step just finished (the solver's last evaluation) and the work
-        # the resistance will take over this one (left Riemann sums, as the coupler work)
-        self.dissipated += self.step_size * float(self._wheels[:, _DISS].sum())
-        if self.use_resistance:
-            self._misc[10] = self.resistance(s_f + x_c, v_f + v_c)
-            self.resistance_work -= self.step_size * self._misc[10] * (v_f + v_c)
+            self._yq_2m.push_y_q(s, self._wheels, _Y, _Q)
+        if plain:
+            self.coupler_work = work
+            return
         if self.speed is not None and self.coupler_force != 0.0:
             self._set_drive_coupler_loads(t, q)
         if self._links is not None:
-            self._apply_neighbour_kinematics(t, s_f + x_c, v_f + v_c)
-        self._account_power(t, self.step_size, self._coupling_velocities(v_f + v_c, qt))
+            self._apply_neighbour_kinematics(t, s, v)
+        self._account_power(t, self.step_size, self._coupling_velocities(v, qt))
 
     def resistance(self, s: float, v: float) -> float:
         """Running resistance [N] along the track (eqs. 2-4 as the LTD core, resistance factor 1)."""
-        c0, c1, c2 = self._davis
         tb = self._tb
-        kappa = abs(interp_linear(tb.ds, tb.curvature, s))
-        grad = interp_linear(tb.ds, tb.gradient, s)
-        m = self.p.total_mass
-        opposing = c0 + c1 * abs(v) + c2 * v * v + CURVING_N_PER_KG_M * m * kappa
-        return -math.tanh(v / V_REST) * opposing - m * G * grad
+        return running_resistance(s, v, self._davis_arr, self.p.total_mass, tb.ds, tb.curvature, tb.gradient)
 
     def _set_drive_coupler_loads(self, t, q):
         """Constant coupler force along the chords to identical neighbours one vehicle spacing away."""
@@ -522,7 +520,7 @@ class DetailedWagon(WagonUnit):
                 "a": float(self._frame[3] + acc[0]), "coupler_work": self.coupler_work, "kinetic": kinetic,
                 "resistance_work": self.resistance_work, "dissipated": self.dissipated,
                 "wheel_Q": qw, "wheel_Y": yw, "Y_Q": yq, "dQ_Q": (qw - q0) / q0, "track_shift_force": fy_track,
-                "coupler_force": self.loads.at(self.time), "resistance": float(self._misc[10]),
+                "coupler_force": self.loads.at(self.time), "resistance": float(self._misc[_RESISTANCE]),
                 "flange_force": wheels[:, _NFL], "clamped": wheels[:, _CLAMP],
                 "lateral": q[1::6][list(wf.WHEELSETS)].copy()}
 
