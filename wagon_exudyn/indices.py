@@ -100,6 +100,22 @@ class SlidingMean:
         _push_y_q(float(s), wheels, y_col, q_col, self._ratio, self._s, self._v, self._seg, self._meta,
                   self._area, self._s0, self._peak, self.window, self._mean)
 
+    def get_state(self) -> tuple:
+        """The samples in the window (oldest first), the integral, the first position and the running peak."""
+        head, count = self._meta
+        order = (head + np.arange(count)) % self._s.shape[0]
+        return (self._s[order], self._v[order], self._seg[order], self._area.copy(), float(self._s0[0]),
+                self._peak.copy())
+
+    def set_state(self, saved: tuple):
+        s, v, seg, area, s0, peak = saved
+        count = s.shape[0]
+        cap = max(self._s.shape[0], count + 1)
+        self._s, self._v, self._seg = np.zeros(cap), np.zeros((cap, v.shape[1])), np.zeros((cap, v.shape[1]))
+        self._s[:count], self._v[:count], self._seg[:count] = s, v, seg
+        self._meta[:] = (0, count)
+        self._area[:], self._s0[0], self._peak[:] = area, s0, peak
+
     def take_peak(self) -> np.ndarray:
         peak, self._peak = self._peak, np.full_like(self._peak, -np.inf)
         return np.where(np.isfinite(peak), peak, np.nan)

@@ -584,7 +584,9 @@ class DetailedWagon(WagonUnit):
 
     def get_state(self):
         """Coordinates, velocities, Lagrange multipliers, frame, coupler work, step, coupler loads, the wedges'
-        stick-slip state and the accelerations.
+        stick-slip state, the accelerations, and what the next step's start books from the last one: the
+        wheels' forces of the last evaluation, the Y/Q sliding mean and the step count that paces its samples
+        (a macro-step redone from here books as the first attempt did, not on top of it).
 
         Generalized-alpha's internal (algorithmic) accelerations are not restorable: a restored run continues to
         about 1e-7 (FACTS.md). Restoring the accelerations (the next step's Newton start) cuts that difference
@@ -594,10 +596,14 @@ class DetailedWagon(WagonUnit):
                 np.array(sd.GetAECoordinates()), self._frame.copy(), self.coupler_work,
                 self._step, self.loads.t0, self.loads.coef.copy(), self._links_state(),
                 (self.resistance_work, self.dissipated), self._wedge_state.copy(),
-                np.array(sd.GetODE2Coordinates_tt()))
+                np.array(sd.GetODE2Coordinates_tt()), (self._wheels.copy(), self._yq_2m.get_state(), self._n_steps))
 
     def set_state(self, saved):
-        q, qt, ae, frame, w, step, lt0, lcoef, links, (self.resistance_work, self.dissipated), wedges, qtt = saved
+        q, qt, ae, frame, w, step, lt0, lcoef, links, (self.resistance_work, self.dissipated), wedges, qtt, books = \
+            saved
+        wheels, y_q, self._n_steps = books
+        self._wheels[:] = wheels
+        self._yq_2m.set_state(y_q)
         self._set_links_state(links)
         self._wedge_state[:] = wedges
         set_coordinates(self._mbs, q, qt, ae, qtt)

@@ -165,3 +165,19 @@ def test_y_q_samples_are_y_over_q_and_zero_on_a_lifted_wheel():
     sm.push_y_q(10.0, wheels, 2, 1)
     q, y = wheels[:, 1], wheels[:, 2]
     assert np.array_equal(sm.take_peak(), np.where(q > 0, y / np.where(q > 0, q, 1.0), 0.0))
+
+
+def test_a_restored_sliding_mean_goes_on_as_if_the_pushes_since_its_save_never_were():
+    rng = np.random.default_rng(9)
+    s = 10.0 + np.cumsum(rng.uniform(0.0, 0.05, 400))
+    v = rng.normal(0.3, 0.1, (400, 8))
+    straight, detour = SlidingMean(8, 2.0, capacity=16), SlidingMean(8, 2.0, capacity=16)
+    for k in range(400):
+        if k == 250:
+            saved = detour.get_state()
+            for j in range(60):                        # a discarded attempt: further on, with a spike
+                detour.push(s[k] + 0.01 * j, v[k] + 5.0)
+            detour.set_state(saved)
+        a, b = straight.push(s[k], v[k]), detour.push(s[k], v[k])
+        assert np.array_equal(a, b), k
+    assert np.array_equal(straight.take_peak(), detour.take_peak())

@@ -189,6 +189,33 @@ def test_state_restore_and_determinism():
     assert a["coupler_work"] == pytest.approx(5e3 * 60 / 3.6 * 0.3, rel=0.02)   # net 5 kN over 0.3 s
 
 
+def test_a_step_redone_from_a_saved_state_books_as_if_the_first_attempt_never_ran():
+    """The master's iterations redo a macro-step from a saved state: the Y/Q sliding mean, its sampling pace,
+    the dissipation and the wheel forces the next step books from must be those of the saved state, not of the
+    discarded attempt (here one under a 60 kN lateral pull at both ends, which raises Y/Q)."""
+    def run(detour):
+        w = DetailedWagon(curve_track(400.0), speed_kmh=60.0)
+        w.initialize(0.0, 60.0, 0.0)
+        w.set_coupler_loads([[1e4, 0.0]], [[-5e3, 0.0]])
+        w.do_step(0.203)
+        w.take_y_q_2m_peak()
+        if detour:
+            saved = w.get_state()
+            w.set_coupler_loads([[1e4, 6e4]], [[-5e3, 6e4]])
+            w.do_step(0.012)
+            w.set_state(saved)
+        w.set_coupler_loads([[1e4, 0.0]], [[-5e3, 0.0]])
+        w.do_step(0.012)
+        out, peak, pace = w.outputs(), w.take_y_q_2m_peak(), w._n_steps % 5
+        w.close()
+        return out, peak, pace
+    (a, pa, na), (b, pb, nb) = run(True), run(False)
+    assert na == nb                                    # the samples every 5th step fall on the same steps
+    assert np.allclose(pa, pb, rtol=1e-4, atol=1e-6), (pa, pb)
+    assert a["dissipated"] == pytest.approx(b["dissipated"], rel=1e-2)
+    assert np.allclose(a["wheel_Y"], b["wheel_Y"], rtol=1e-3, atol=1.0)
+
+
 @pytest.mark.slow
 def test_end_of_a_long_track_is_as_accurate_as_its_start():
     """benchmark-curved's curve 12 (s = 48.5 km, R = 200 m to the right) mirrors curve 6 (24.0 km, to the
