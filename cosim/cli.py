@@ -128,7 +128,8 @@ def _wagon(args):
     try:
         run = run_wagon(sc.track, args.speed_kmh, args.coupler_force_kn * 1e3, s_start=args.s_start,
                         s_end=args.s_end, t_end=args.t_end, output_interval=args.output_interval,
-                        progress=progress if bar is not None else None, on_interrupt="keep")
+                        progress=progress if bar is not None else None, on_interrupt="keep",
+                        curving_resistance=sc.detailed_curving_resistance)
     finally:
         if bar is not None:
             bar.close()

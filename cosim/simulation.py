@@ -51,7 +51,8 @@ def _detailed(index, scenario):
     mass = scenario.consist.vehicles[index].mass
     p = dataclasses.replace(p, carbody_mass=p.carbody_mass - (p.total_mass - mass))
     # the default table comes from the disk cache: a wagon process or sweep worker starts without building it
-    return DetailedWagon(scenario.track, parameters=p, step_size=scenario.dt)
+    return DetailedWagon(scenario.track, parameters=p, step_size=scenario.dt,
+                         curving_resistance=scenario.detailed_curving_resistance)
 
 
 #: Wagon models a detailed vehicle can be: name -> factory(vehicle index, scenario) -> WagonUnit

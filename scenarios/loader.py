@@ -92,6 +92,9 @@ class Scenario:
     t_end: float
     force_limit: float
     front_position: float
+    #: where the detailed wagons' curving resistance comes from: "eq3" or "contact" (see
+    #: wagon_exudyn.wagon.DetailedWagon); the scenario key ``detailed_wagon.curving_resistance``
+    detailed_curving_resistance: str = "eq3"
 
     def with_values(self, changes: dict) -> "Scenario":
         """A new, re-validated scenario with values changed by dotted key, e.g. ``{"simulation.t_end_s": 600}``."""
@@ -309,6 +312,10 @@ def scenario_from_dict(data: dict) -> Scenario:
                                              None if remote is None else tuple(remote)))
     drv.done()
 
+    det = root.table("detailed_wagon", {})
+    curving = det.string("curving_resistance", "eq3", allowed={"eq3", "contact"})
+    det.done()
+
     track = _track(root.table("track"), name)
     if consist.length > track.length:
         raise ScenarioError(f"track: its length {track.length:.1f} m is shorter than the train ({consist.length:.1f} m); "
@@ -319,4 +326,4 @@ def scenario_from_dict(data: dict) -> Scenario:
     root.done()
     return Scenario(name=name, description=description, data=copy.deepcopy(data), consist=consist, track=track,
                     driver=driver, dt=dt, output_interval=out, t_end=t_end, force_limit=force_limit,
-                    front_position=front)
+                    front_position=front, detailed_curving_resistance=curving)

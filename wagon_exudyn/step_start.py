@@ -9,7 +9,8 @@ At the start of a step the previous one has converged (:meth:`wagon_exudyn.wagon
   within metres of the frame's origin whatever the train does;
 - the creep dissipation of the step just finished (the solver's last evaluation) is booked, and the work the
   running resistance will take over this one: left Riemann sums, as the coupler work;
-- the running resistance (the paper's eqs. 2-4, as the LTD core, resistance factor 1) for this step;
+- the running resistance (the paper's eqs. 2-4, as the LTD core, resistance factor 1; eq. 3, curving, only
+  if asked) for this step;
 - the coupler work over this step, from the power of the coupler loads at its start, if asked.
 
 The arithmetic is that of the Python it replaced, operation for operation (no fast-math): the same runs, bit
@@ -21,7 +22,7 @@ import math
 
 from numba import njit
 
-from ltd_core.resistance import CURVING_N_PER_KG_M, V_REST
+from ltd_core.resistance import V_REST
 from ltd_core.track_interp import interp_linear
 from wagon_exudyn.parameters import G
 from wagon_exudyn.unit import coupler_power
@@ -29,20 +30,21 @@ from wagon_exudyn.wagon_forces import wedge_update
 
 
 @njit(cache=True, fastmath=False)
-def running_resistance(s, v, davis, mass, ds, curvature, gradient):
+def running_resistance(s, v, davis, mass, curving_coef, ds, curvature, gradient):
     """Running resistance [N] at track position ``s`` [m] and speed ``v`` [m/s]: Davis terms ``davis`` (c0 N,
-    c1 N s/m, c2 N s^2/m^2) against the motion (smoothed through rest by tanh(v / V_REST)), curving
-    resistance, and the grade's weight component."""
+    c1 N s/m, c2 N s^2/m^2) and curving resistance ``curving_coef`` x |curvature| (N m; the paper's eq. 3 is
+    :data:`ltd_core.resistance.CURVING_N_PER_KG_M` x mass, 0 where the contact forces give it) against the
+    motion (smoothed through rest by tanh(v / V_REST)), and the grade's weight component."""
     kappa = abs(interp_linear(ds, curvature, s))
     grad = interp_linear(ds, gradient, s)
-    opposing = davis[0] + davis[1] * abs(v) + davis[2] * v * v + CURVING_N_PER_KG_M * mass * kappa
+    opposing = davis[0] + davis[1] * abs(v) + davis[2] * v * v + curving_coef * kappa
     return -math.tanh(v / V_REST) * opposing - mass * G * grad
 
 
 @njit(cache=True, fastmath=False)
 def start_of_step(t, q, qt, ref, fric, wedge_p, wedge_state, frame, wheels, diss_col, step_size, use_resistance,
-                  davis, mass, ds, curvature, gradient, misc, resistance_col, with_power, coupling_offset, t0, coef,
-                  dissipated, resistance_work, coupler_work):
+                  davis, mass, curving_coef, ds, curvature, gradient, misc, resistance_col, with_power,
+                  coupling_offset, t0, coef, dissipated, resistance_work, coupler_work):
     """The start of a solver step at model time ``t`` [s] from the converged state ``q, qt`` (see the module
     docstring). Updates ``wedge_state``, ``frame`` (t, s, v, a) and ``misc[resistance_col]`` (the resistance
     [N] the step applies) in place.
@@ -67,7 +69,7 @@ def start_of_step(t, q, qt, ref, fric, wedge_p, wedge_state, frame, wheels, diss
     dissipated += step_size * (((w[0] + w[1]) + (w[2] + w[3])) + ((w[4] + w[5]) + (w[6] + w[7])))
     s, v = s_f + x_c, v_f + v_c
     if use_resistance:
-        misc[resistance_col] = running_resistance(s, v, davis, mass, ds, curvature, gradient)
+        misc[resistance_col] = running_resistance(s, v, davis, mass, curving_coef, ds, curvature, gradient)
         resistance_work -= step_size * misc[resistance_col] * v
     if with_power:
         lat_f = qt[1] + qt[5] * coupling_offset

@@ -38,7 +38,7 @@ from exudyn.itemInterface import MarkerBodyRigid, ObjectGenericODE2, RigidBodySp
 from exudyn.utilities import RigidBodyInertia
 
 from ltd_core.errors import InstabilityError, ModelError
-from ltd_core.resistance import davis_coefficients
+from ltd_core.resistance import CURVING_N_PER_KG_M, davis_coefficients
 from ltd_core.track_interp import interp_linear, point_and_tangent
 from wagon_exudyn import wagon_forces as wf
 from wagon_exudyn.contact_kernel import N_OUT, OUT
@@ -49,6 +49,8 @@ from wagon_exudyn.stepping import quiet_settings, set_coordinates
 from wagon_exudyn.unit import FRONT, REAR, CarbodyMotion, WagonUnit
 from wagon_exudyn.wedge_equivalent import EquivalentWedge
 
+#: Where a detailed wagon's curving resistance comes from (see DetailedWagon's ``curving_resistance``).
+CURVING_RESISTANCE = ("eq3", "contact")
 #: Wheel labels in output order: axle 1 right, axle 1 left, ... (DESIGN.md).
 WHEELS = tuple(f"{a}{s}" for a in range(1, 5) for s in "RL")
 _Q, _Y = OUT.index("Q"), OUT.index("Y")
@@ -91,13 +93,20 @@ class DetailedWagon(WagonUnit):
     resistance : bool
         Apply the running resistance (the paper's eqs. 2-4 as the LTD core, resistance factor 1) to the
         carbody, as the rigid stand-in does, so that the wagon can replace a 1-d.o.f. vehicle of the train.
+    curving_resistance : {"eq3", "contact"}
+        Where the curving resistance comes from. ``"eq3"`` (default): the paper's eq. 3 on the carbody, as on
+        every other vehicle of the train, on top of the drag the wheel-rail creep forces give; ``"contact"``:
+        from the creep forces alone (eq. 3 left out). Measured on benchmark-curved's arcs (creep dissipation
+        per metre run, the wagon alone): 0.07 kN at R = 1000 m, 0.57 kN at 400 m, 1.8 kN at 200 m, against
+        eq. 3's 0.80, 2.0 and 4.0 kN: with ``"eq3"`` a detailed wagon meets 1.1-1.45 times the curving drag of
+        the 1-d.o.f. wagon it replaces, with ``"contact"`` 0.09-0.45 times.
     vehicle_spacing : float
         Distance [m] between the centres of neighbouring vehicles, for the coupler directions of the drive mode.
     """
 
     def __init__(self, track, parameters: WagonParameters | None = None, contact_table=None,
                  step_size: float = 1e-3, speed_kmh: float | None = None, coupler_force: float = 0.0,
-                 resistance: bool = True, vehicle_spacing: float = 15.0 + 0.9):
+                 resistance: bool = True, vehicle_spacing: float = 15.0 + 0.9, curving_resistance: str = "eq3"):
         super().__init__()
         self.p = parameters if parameters is not None else freight_wagon()
         if not isinstance(self.p, WagonParameters):
@@ -111,6 +120,10 @@ class DetailedWagon(WagonUnit):
         self.speed = None if speed_kmh is None else float(speed_kmh) / 3.6
         self.coupler_force = float(coupler_force)
         self.use_resistance = bool(resistance)
+        if curving_resistance not in CURVING_RESISTANCE:
+            raise ModelError(f"DetailedWagon.curving_resistance: {curving_resistance!r} is not allowed; it must be "
+                             f"one of {list(CURVING_RESISTANCE)}")
+        self.curving_resistance = curving_resistance
         self.vehicle_spacing = float(vehicle_spacing)
         tb = track.tables()
         self._tb = tb
@@ -119,6 +132,7 @@ class DetailedWagon(WagonUnit):
         self._step = 0
         mass = self.p.total_mass
         self._davis_arr = np.array([float(c) for c in davis_coefficients(mass, 4, 1.0)])   # c0, c1, c2
+        self._curving_coef = CURVING_N_PER_KG_M * mass if self.curving_resistance == "eq3" else 0.0    # N m
 
     # ---- model ----------------------------------------------------------------------------------------------
     def _layout(self):
@@ -394,7 +408,7 @@ class DetailedWagon(WagonUnit):
         plain = (self.speed is None or self.coupler_force == 0.0) and self._links is None
         s, v, self.dissipated, self.resistance_work, work = start_of_step(
             t, q, qt, self._ref, self._fric, self._wedge_p, self._wedge_state, self._frame, self._wheels, _DISS,
-            self.step_size, self.use_resistance, self._davis_arr, self.p.total_mass, self._tb.ds,
+            self.step_size, self.use_resistance, self._davis_arr, self.p.total_mass, self._curving_coef, self._tb.ds,
             self._tb.curvature, self._tb.gradient, self._misc, _RESISTANCE, plain, self.p.coupling_offset,
             self.loads.t0, self.loads.coef, self.dissipated, self.resistance_work, self.coupler_work)
         # EN 14363's 2 m sliding mean of Y/Q, online: the wheel forces of the step just finished (the solver's
@@ -415,7 +429,8 @@ class DetailedWagon(WagonUnit):
     def resistance(self, s: float, v: float) -> float:
         """Running resistance [N] along the track (eqs. 2-4 as the LTD core, resistance factor 1)."""
         tb = self._tb
-        return running_resistance(s, v, self._davis_arr, self.p.total_mass, tb.ds, tb.curvature, tb.gradient)
+        return running_resistance(s, v, self._davis_arr, self.p.total_mass, self._curving_coef, tb.ds, tb.curvature,
+                                  tb.gradient)
 
     def _set_drive_coupler_loads(self, t, q):
         """Constant coupler force along the chords to identical neighbours one vehicle spacing away."""

@@ -46,11 +46,12 @@ def default_s_end(track) -> float:
 def run_wagon(track, speed_kmh: float, coupler_force: float = 0.0, s_start: float = 0.0,
               s_end: float | None = None, t_end: float | None = None, output_interval: float = 0.02,
               parameters=None, contact_table=None, step_size: float = 1e-3, progress=None,
-              on_interrupt: str = "raise") -> WagonRun:
+              on_interrupt: str = "raise", curving_resistance: str = "eq3") -> WagonRun:
     """Run the wagon alone from ``s_start`` until its carbody passes ``s_end`` (default: the track's end minus
     a wagon length) or ``t_end`` [s]. ``progress(t, s)`` is called after each sample if given. On an interrupt
     (KeyboardInterrupt) ``on_interrupt="raise"`` re-raises it; ``"keep"`` returns the samples up to then, with
-    ``interrupted`` set and the time in ``error``."""
+    ``interrupted`` set and the time in ``error``. ``curving_resistance``: see
+    :class:`~wagon_exudyn.wagon.DetailedWagon`."""
     if on_interrupt not in ("raise", "keep"):
         raise ModelError(f"run_wagon.on_interrupt: {on_interrupt!r} is not allowed; it must be 'raise' or 'keep'")
     if s_end is None:
@@ -60,7 +61,7 @@ def run_wagon(track, speed_kmh: float, coupler_force: float = 0.0, s_start: floa
     if not output_interval > 0:
         raise ModelError(f"run_wagon.output_interval: {output_interval} s is not allowed; it must be > 0")
     wagon = DetailedWagon(track, parameters, contact_table, step_size=step_size, speed_kmh=speed_kmh,
-                          coupler_force=coupler_force)
+                          coupler_force=coupler_force, curving_resistance=curving_resistance)
     mon = DerailmentMonitor(WHEELS, limit=nadal_limit(mu=wagon.p.friction))
     rows, times, error, interrupted = {k: [] for k in SERIES}, [], "", False
     t0 = _time.perf_counter()

@@ -102,3 +102,17 @@ def test_schedule_writer_round_trip(tmp_path):
     sc = load_scenario(p)
     assert sc.driver.schedule.times == (0.0, 5.5, 20.0) and sc.driver.schedule.notches == (3, 8, -2)
     assert sc.consist == src.consist
+
+
+def test_detailed_wagon_curving_resistance_is_eq3_by_default_and_checked():
+    from scenarios.loader import ScenarioError
+    assert load_scenario("benchmark-curved").detailed_curving_resistance == "eq3"
+    sc = load_scenario("benchmark-curved", {"detailed_wagon.curving_resistance": "contact"})
+    assert sc.detailed_curving_resistance == "contact"
+    with pytest.raises(ScenarioError, match=r"detailed_wagon\.curving_resistance: 'creep' is not allowed; it must "
+                                            r"be one of \['contact', 'eq3'\]"):
+        load_scenario("benchmark-curved", {"detailed_wagon.curving_resistance": "creep"})
+    data = load_scenario("benchmark-curved").data
+    del data["detailed_wagon"]
+    from scenarios.loader import scenario_from_dict
+    assert scenario_from_dict(data).detailed_curving_resistance == "eq3"       # the table may be left out

@@ -36,9 +36,12 @@ def test_running_resistance_is_the_papers_equations_along_the_curved_track(track
     davis = np.array(davis_coefficients(m, 4, 1.0), float)
     rng = np.random.default_rng(5)
     for s, v in zip(rng.uniform(0.0, ds * (curvature.size - 1), 300), rng.uniform(-25.0, 25.0, 300)):
-        assert running_resistance(s, v, davis, m, ds, curvature, gradient) == _resistance_py(
-            s, v, davis, m, ds, curvature, gradient)
-    assert running_resistance(100.0, 0.0, davis, m, ds, curvature, gradient) == -m * G * float(
+        assert running_resistance(s, v, davis, m, CURVING_N_PER_KG_M * m, ds, curvature, gradient) == \
+            _resistance_py(s, v, davis, m, ds, curvature, gradient)
+        # without eq. 3 (the contact gives the curving resistance): the rest as before
+        assert running_resistance(s, v, davis, m, 0.0, ds, curvature, gradient) == \
+            _resistance_py(s, v, davis, m, ds, 0.0 * curvature, gradient)
+    assert running_resistance(100.0, 0.0, davis, m, CURVING_N_PER_KG_M * m, ds, curvature, gradient) == -m * G * float(
         interp_linear_np(ds, gradient, np.array([100.0]))[0])                         # at rest: the grade only
 
 
@@ -83,8 +86,8 @@ def test_start_of_step_books_as_the_python_it_replaced(track):
         t, t0 = 0.1 * k + 0.01, 0.1 * k
         f2, st2, misc2 = frame.copy(), state.copy(), misc.copy()
         s, v, diss, rw, cw = start_of_step(t, q, qt, ref, fric, wedge_p, state, frame, wheels, diss_col, 1e-3,
-                                           True, davis, m, ds, curvature, gradient, misc, res_col, True, off, t0,
-                                           coef, 5.0, 6.0, 7.0)
+                                           True, davis, m, CURVING_N_PER_KG_M * m, ds, curvature, gradient, misc,
+                                           res_col, True, off, t0, coef, 5.0, 6.0, 7.0)
         # the Python twin
         wf.wedge_update(q, qt, ref, fric, wedge_p, st2)
         tau = t - f2[0]

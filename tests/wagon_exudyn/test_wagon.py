@@ -234,3 +234,27 @@ def test_end_of_a_long_track_is_as_accurate_as_its_start():
         peaks.append(np.array(q))
     mirrored = peaks[1].reshape(-1, 4, 2)[:, :, ::-1].reshape(-1, 8)
     assert np.max(np.abs(mirrored - peaks[0])) < 1e-3 * 161e3
+
+
+def test_curving_resistance_from_eq3_or_from_the_contact_alone():
+    """On an arc, "eq3" adds the paper's eq. 3 (6116/R N per tonne) to the carbody's running resistance and
+    "contact" leaves it to the creep forces: the same first step differs by exactly that; a mixed run's wagon
+    takes the scenario's choice; anything else is refused with the field and the choices."""
+    from ltd_core.resistance import CURVING_N_PER_KG_M, V_REST
+    from cosim.simulation import WAGON_MODELS
+    from scenarios.loader import load_scenario
+    res = {}
+    for how in ("eq3", "contact"):
+        w = DetailedWagon(curve_track(400.0), curving_resistance=how)
+        w.initialize(0.0, 400.0, 10.0)
+        w.do_step(1e-3)
+        res[how] = w.outputs()["resistance"]
+        m = w.p.total_mass
+        w.close()
+    assert res["eq3"] - res["contact"] == pytest.approx(-CURVING_N_PER_KG_M * m / 400.0 * math.tanh(10.0 / V_REST),
+                                                        rel=1e-9)
+    sc = load_scenario("benchmark-curved", {"detailed_wagon.curving_resistance": "contact"})
+    assert WAGON_MODELS["detailed"](2, sc).curving_resistance == "contact"
+    with pytest.raises(ModelError, match=r"DetailedWagon\.curving_resistance: 'creep' is not allowed; it must be "
+                                         r"one of \['eq3', 'contact'\]"):
+        DetailedWagon(straight_track(), curving_resistance="creep")
