@@ -105,6 +105,25 @@ def test_mixed_train_energy_balance_with_a_detailed_wagon_closes():
     assert ke_wagon > 0.01 * e["traction_work"][-1]
 
 
+def test_mixed_train_energy_balance_closes_through_a_curve_transition():
+    """benchmark-curved from rest with the front at 4040 m, 60 s with the real detailed wagon at 2: the wagon
+    runs from straight track through the clothoid into the R = 1000 m arc, the train behind it spread over
+    straight, clothoid and arc (couplers at angles, their lateral components on the wagon). Kinetic and
+    stored energy against traction work minus resistance work and dissipation close within 0.1 % of the
+    traction work (measured 2.6e-5; the issue asks 1 %, but the work of the wagon's own running resistance is
+    0.15 % of it here, and a balance that left it out must fail)."""
+    from scenarios.loader import load_scenario
+    sc = load_scenario("benchmark-curved", {"consist.front_position_m": 4040.0})
+    res = cosim.run(sc, t_end=60.0, detailed=[2], macro_step=0.002)
+    s = res.vehicles["position"][:, 2]
+    assert s[0] < 4020.0 and s[-1] > 4050.0 + 50.0           # straight, the 30 m clothoid, into the arc
+    e = res.energy
+    lhs = (e["kinetic"] - e["kinetic"][0]) + (e["stored"] - e["stored"][0])
+    rhs = e["traction_work"] - e["resistance_work"] - e["dissipated"]
+    assert e["traction_work"][-1] > 1e8
+    assert np.abs(lhs - rhs).max() < 1e-3 * e["traction_work"][-1]
+
+
 def test_mixed_train_momentum_balance_with_a_detailed_wagon_closes():
     """benchmark-straight, 20 s with the real detailed wagon at 2, stepped macro-step by macro-step: the
     train's momentum (integrated LTD vehicles plus the wagon's 19 bodies) changes by the impulse of traction
