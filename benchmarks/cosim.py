@@ -30,6 +30,7 @@ the mixed run with one and with two detailed wagons (sequential, and parallel), 
 Run: ``python benchmarks/cosim.py [--wagon detailed|standin] [--window 20] [--macro-step 0.001] [--repeats 3]``.
 """
 import argparse
+import itertools
 import os
 import pathlib
 import sys
@@ -139,15 +140,10 @@ def timed(**kw):
     return time.perf_counter() - t0, res.attrs["wall_time_s"], res
 
 
-def best(f, repeats, key=0):
-    """The result of ``repeats`` calls of ``f()`` whose wall time (item ``key`` of the result) is least: the
-    figure least disturbed by the rest of the (virtual) machine."""
-    return interleaved([f], repeats, key)[0]
-
-
 def interleaved(fs, repeats, key=0):
-    """:func:`best` of each of ``fs``, their calls taken in turn (f0, f1, ..., f0, f1, ...): the runs whose
-    times a ratio compares meet the same spells of a busy host."""
+    """For each of ``fs``, the result of its ``repeats`` calls whose wall time (item ``key`` of the result) is
+    least, the figure least disturbed by the rest of the (virtual) machine. The calls are taken in turn (f0,
+    f1, ..., f0, f1, ...): the runs whose times a ratio compares meet the same spells of a busy host."""
     results = [[] for _ in fs]
     for _ in range(repeats):
         for f, r in zip(fs, results):
@@ -210,7 +206,7 @@ def main():
     print(f"parallel_two_wagons_stepping_ratio: {par[2][1] / seq[1]:.3f}  # the same from after initialisation")
     with tempfile.TemporaryDirectory() as d:
         kw = dict(t_end=w, wagon=a.wagon, macro_step=h)
-        runs = iter(range(1_000_000))
+        runs = itertools.count()
 
         def swept(workers):
             t0 = time.perf_counter()      # a directory of its own: a sweep resumes, it would redo nothing

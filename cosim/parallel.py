@@ -186,8 +186,8 @@ class ProcessUnit:
                           f"(exit code {self._proc.exitcode})" + ("" if self._time is None else
                                                                    f", in the step from t = {self._time:.4f} s"))
 
-    def _stuck(self, what):
-        """The error of a process that gave no answer in time; the process is stopped."""
+    def _stuck(self, what, timeout):
+        """The error of a process that gave no answer within ``timeout`` [s]; the process is stopped."""
         self._proc.terminate()
         self._proc.join(1.0)
         if self._proc.is_alive():
@@ -195,15 +195,15 @@ class ProcessUnit:
             self._proc.join(1.0)
         self._pending.clear()
         self._shared_step = False
-        return CosimError(f"no answer within {self.timeout:g} s from the process of {self._where(what)}: it hung "
+        return CosimError(f"no answer within {timeout:g} s from the process of {self._where(what)}: it hung "
                           "and was stopped (a wagon answers a step in milliseconds; the limit is ProcessUnit's "
                           "timeout, cosim.parallel.ANSWER_TIMEOUT_S)")
 
-    def _reply(self):
+    def _reply(self, timeout):
         what = self._pending.pop(0)
         try:
-            if not self._conn.poll(self.timeout):
-                raise self._stuck(what)
+            if not self._conn.poll(timeout):
+                raise self._stuck(what, timeout)
             msg = self._conn.recv()
         except (EOFError, OSError):
             raise self._died(what) from None
@@ -218,11 +218,12 @@ class ProcessUnit:
             self._step_size = msg[1]
         return msg[1]
 
-    def _drain(self):
-        """Read every outstanding reply; return the last one."""
+    def _drain(self, timeout: float | None = None):
+        """Read every outstanding reply, each within ``timeout`` [s] (default :attr:`timeout`); return the last."""
+        timeout = self.timeout if timeout is None else timeout
         result = None
         while self._pending:
-            result = self._reply()
+            result = self._reply(timeout)
         return result
 
     def _post(self, method, *args):
@@ -298,7 +299,7 @@ class ProcessUnit:
             try:
                 answered = self._wait(self._channel.answered, self._conn, self.timeout)
             except TimeoutError:
-                raise self._stuck("do_step") from None
+                raise self._stuck("do_step", self.timeout) from None
             if not answered:
                 self._drain()             # the error (raised) or the end of the process
                 raise CosimError(f"the process of {self._where('do_step')} answered out of turn")
@@ -341,14 +342,12 @@ class ProcessUnit:
             self._pending.remove("do_step")
             self._shared_step = False
         if self._proc.is_alive():
-            timeout, self.timeout = self.timeout, min(self.timeout, CLOSE_TIMEOUT_S)
             try:
                 self._stepping = False
-                self._call("close")           # a process that does not answer in time is stopped
+                self._post("close")           # a process that does not answer in time is stopped
+                self._drain(min(self.timeout, CLOSE_TIMEOUT_S))
             except Exception:
                 pass
-            finally:
-                self.timeout = timeout
             self._proc.join(CLOSE_TIMEOUT_S)
             if self._proc.is_alive():
                 self._proc.terminate()

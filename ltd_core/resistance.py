@@ -12,6 +12,10 @@ KMH = 3.6           # (km/h) per (m/s)
 #: Curving resistance per unit mass and curvature: the paper's 6116/R N per tonne = 6.116/R N per kg
 #: (0.8 lbf per long ton per degree of curve).
 CURVING_N_PER_KG_M = 6.116
+#: Where a detailed (multibody) vehicle's curving resistance comes from: "eq3", the formula above as on every
+#: other vehicle, on top of its creep forces' drag; "contact", the creep forces alone (see
+#: wagon_exudyn.wagon.DetailedWagon, the scenario key detailed_wagon.curving_resistance).
+CURVING_RESISTANCE_SOURCES = ("eq3", "contact")
 
 
 def davis_coefficients(mass, axles, resistance_factor):

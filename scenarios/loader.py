@@ -17,6 +17,7 @@ from pathlib import Path
 from ltd_core.connection_laws import ConnectionType, FrictionDraftGear, LinearSpring, PiecewiseLinearSpring
 from ltd_core.consist import Consist, VehicleType
 from ltd_core.errors import ModelError
+from ltd_core.resistance import CURVING_RESISTANCE_SOURCES
 from ltd_core.track import Section, Track, mirror_sections
 from ltd_core.traction import N_NOTCHES, ConstantEffort, NotchSchedule, TractionCharacteristic
 from ltd_core.train import Driver
@@ -313,7 +314,7 @@ def scenario_from_dict(data: dict) -> Scenario:
     drv.done()
 
     det = root.table("detailed_wagon", {})
-    curving = det.string("curving_resistance", "eq3", allowed={"eq3", "contact"})
+    curving = det.string("curving_resistance", "eq3", allowed=set(CURVING_RESISTANCE_SOURCES))
     det.done()
 
     track = _track(root.table("track"), name)

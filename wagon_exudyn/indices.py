@@ -76,16 +76,25 @@ class SlidingMean:
         self._mean = np.zeros(n)
         self._ratio = np.zeros(n)
 
+    def _ordered(self):
+        """The retained samples' positions, values and segment areas, oldest first."""
+        head, count = self._meta
+        order = (head + np.arange(count)) % self._s.shape[0]
+        return self._s[order], self._v[order], self._seg[order]
+
+    def _place(self, s, v, seg, capacity: int):
+        """A ring of ``capacity`` holding these samples (oldest first) from its start."""
+        count = s.shape[0]
+        n = v.shape[1]
+        self._s, self._v, self._seg = np.zeros(capacity), np.zeros((capacity, n)), np.zeros((capacity, n))
+        self._s[:count], self._v[:count], self._seg[:count] = s, v, seg
+        self._meta[:] = (0, count)
+
     def _room(self):
-        """Double the ring if it is full, its samples in order from the oldest."""
+        """Double the ring if it is full."""
         cap = self._s.shape[0]
-        if self._meta[1] < cap:
-            return
-        order = (self._meta[0] + np.arange(cap)) % cap
-        self._s = np.concatenate([self._s[order], np.zeros(cap)])
-        self._v = np.concatenate([self._v[order], np.zeros_like(self._v)])
-        self._seg = np.concatenate([self._seg[order], np.zeros_like(self._seg)])
-        self._meta[0] = 0
+        if self._meta[1] == cap:
+            self._place(*self._ordered(), 2 * cap)
 
     def push(self, s: float, v) -> np.ndarray:
         self._room()
@@ -102,18 +111,11 @@ class SlidingMean:
 
     def get_state(self) -> tuple:
         """The samples in the window (oldest first), the integral, the first position and the running peak."""
-        head, count = self._meta
-        order = (head + np.arange(count)) % self._s.shape[0]
-        return (self._s[order], self._v[order], self._seg[order], self._area.copy(), float(self._s0[0]),
-                self._peak.copy())
+        return self._ordered() + (self._area.copy(), float(self._s0[0]), self._peak.copy())
 
     def set_state(self, saved: tuple):
         s, v, seg, area, s0, peak = saved
-        count = s.shape[0]
-        cap = max(self._s.shape[0], count + 1)
-        self._s, self._v, self._seg = np.zeros(cap), np.zeros((cap, v.shape[1])), np.zeros((cap, v.shape[1]))
-        self._s[:count], self._v[:count], self._seg[:count] = s, v, seg
-        self._meta[:] = (0, count)
+        self._place(s, v, seg, max(self._s.shape[0], s.shape[0] + 1))
         self._area[:], self._s0[0], self._peak[:] = area, s0, peak
 
     def take_peak(self) -> np.ndarray:

@@ -38,7 +38,7 @@ from exudyn.itemInterface import MarkerBodyRigid, ObjectGenericODE2, RigidBodySp
 from exudyn.utilities import RigidBodyInertia
 
 from ltd_core.errors import InstabilityError, ModelError
-from ltd_core.resistance import CURVING_N_PER_KG_M, davis_coefficients
+from ltd_core.resistance import CURVING_N_PER_KG_M, CURVING_RESISTANCE_SOURCES, davis_coefficients
 from ltd_core.track_interp import interp_linear, point_and_tangent
 from wagon_exudyn import wagon_forces as wf
 from wagon_exudyn.contact_kernel import N_OUT, OUT
@@ -49,8 +49,6 @@ from wagon_exudyn.stepping import quiet_settings, set_coordinates
 from wagon_exudyn.unit import FRONT, REAR, CarbodyMotion, WagonUnit
 from wagon_exudyn.wedge_equivalent import EquivalentWedge
 
-#: Where a detailed wagon's curving resistance comes from (see DetailedWagon's ``curving_resistance``).
-CURVING_RESISTANCE = ("eq3", "contact")
 #: Wheel labels in output order: axle 1 right, axle 1 left, ... (DESIGN.md).
 WHEELS = tuple(f"{a}{s}" for a in range(1, 5) for s in "RL")
 _Q, _Y = OUT.index("Q"), OUT.index("Y")
@@ -120,9 +118,9 @@ class DetailedWagon(WagonUnit):
         self.speed = None if speed_kmh is None else float(speed_kmh) / 3.6
         self.coupler_force = float(coupler_force)
         self.use_resistance = bool(resistance)
-        if curving_resistance not in CURVING_RESISTANCE:
+        if curving_resistance not in CURVING_RESISTANCE_SOURCES:
             raise ModelError(f"DetailedWagon.curving_resistance: {curving_resistance!r} is not allowed; it must be "
-                             f"one of {list(CURVING_RESISTANCE)}")
+                             f"one of {list(CURVING_RESISTANCE_SOURCES)}")
         self.curving_resistance = curving_resistance
         self.vehicle_spacing = float(vehicle_spacing)
         tb = track.tables()
@@ -394,9 +392,10 @@ class DetailedWagon(WagonUnit):
         return c
 
     def _frame_at(self, t):
-        fr = self._frame
-        tau = t - fr[0]
-        return fr[1] + fr[2] * tau + 0.5 * fr[3] * tau * tau, fr[2] + fr[3] * tau
+        """The frame's position [m] and speed [m/s] at ``t`` [s] (start_of_step moves it by the same formula)."""
+        t0, s0, v0, a_f = self._frame.tolist()
+        tau = t - t0
+        return s0 + v0 * tau + 0.5 * a_f * tau * tau, v0 + a_f * tau
 
     def _on_step(self, t):
         t -= self._shift
@@ -559,12 +558,11 @@ class DetailedWagon(WagonUnit):
 
     def _carbody(self, n: int) -> tuple:
         q, qt = self._body_state()       # the carbody's longitudinal coordinate is the first
-        t0, s0, v0, a_f = self._frame.tolist()          # _frame_at in floats (the same operations)
-        tau = self.time - t0
-        s, v = s0 + v0 * tau + 0.5 * a_f * tau * tau + q.item(0), v0 + a_f * tau + qt.item(0)
+        s_f, v_f = self._frame_at(self.time)
+        s, v = s_f + q.item(0), v_f + qt.item(0)
         if n == 2:
             return s, v
-        return s, v, a_f + self._mbs.systemData.GetODE2Coordinates_tt()[self._ode2_index[0]].item()
+        return s, v, self._frame.item(3) + self._mbs.systemData.GetODE2Coordinates_tt()[self._ode2_index[0]].item()
 
     def _frame_rate(self, v_f) -> float:
         """The frame's rate of turn [rad/s] now, at its speed ``v_f`` [m/s]."""
