@@ -64,7 +64,7 @@ def _regress(args):
 
 
 def _plot(args):
-    from cosim.plots import detailed_groups, is_wagon_file, plot_ltd, plot_wagon
+    from cosim.results.plots import detailed_groups, is_wagon_file, plot_ltd, plot_wagon
     wagons = [f for f in args.files if is_wagon_file(f)]
     trains = [f for f in args.files if f not in wagons]
     for f in wagons:
@@ -80,10 +80,10 @@ def _plot(args):
 
 
 def write_wagon_run(path, sc, run, **attrs):
-    """Write a detailed-wagon-alone run (:class:`wagon_exudyn.wagon_run.WagonRun`) as a results file: one
+    """Write a detailed-wagon-alone run (:class:`wagon_exudyn.wagon.run.WagonRun`) as a results file: one
     vehicle, no connections, its wheel forces and indices in ``detailed/vehicle_0``."""
     import numpy as np
-    from cosim.results import ResultsWriter, register_dataset
+    from cosim.results.files import ResultsWriter, register_dataset
     register_dataset("detailed/vehicle_*/position", "m", "carbody position along the track", ("time",))
     n = len(run.time)
     p = run.parameters
@@ -114,7 +114,7 @@ def write_wagon_run(path, sc, run, **attrs):
 
 
 def _wagon(args):
-    from wagon_exudyn.wagon_run import default_s_end, run_wagon
+    from wagon_exudyn.wagon.run import default_s_end, run_wagon
     sc = _load(args)
     out = Path(args.output or f"{sc.name}-wagon.h5")
     s_end = default_s_end(sc.track) if args.s_end is None else args.s_end
@@ -159,7 +159,7 @@ def _driver(args):
 
 
 def _contact(args):
-    from wagon_exudyn.contact_plots import plot_contact_pair
+    from wagon_exudyn.wheel_rail.plots import plot_contact_pair
     for p in plot_contact_pair(args.wheel, args.rail, args.output, rail_inclination=1.0 / args.inclination,
                                gauge=args.gauge_mm / 1000.0):
         print(p)

@@ -2,7 +2,7 @@
 
 ``Simulation(scenario).run(output="run.h5")`` or the keyword entry point ``cosim.run(scenario, output=...)``.
 Without detailed wagons the LTD core integrates the whole train; with ``detailed=[2, 26]`` those vehicles are
-wagon units (Exudyn) coupled to the LTD core by :class:`cosim.master.Master`. Output instants are buffered and
+wagon units (Exudyn) coupled to the LTD core by :class:`cosim.master.master.Master`. Output instants are buffered and
 appended to the results file in batches, so an interrupted run leaves a readable file up to its last batch.
 """
 from __future__ import annotations
@@ -14,8 +14,8 @@ import time as _time
 import numpy as np
 
 from cosim.errors import CosimError
-from cosim.master import ORDERS, Master
-from cosim.results import Results, ResultsWriter, register_dataset
+from cosim.master.master import ORDERS, Master
+from cosim.results.files import Results, ResultsWriter, register_dataset
 from ltd_core.errors import InstabilityError
 from ltd_core.train import LTDTrain
 from scenarios.loader import Scenario, load_scenario
@@ -31,7 +31,7 @@ register_dataset("detailed/vehicle_*/carbody_velocity", "m/s", "carbody speed al
 
 
 def _standin(index, scenario):
-    from wagon_exudyn.standin import RigidWagonStandIn
+    from wagon_exudyn.units.standin import RigidWagonStandIn
     return RigidWagonStandIn(scenario.consist.vehicles[index], scenario.track,
                              resistance_factor=float(scenario.consist.resistance_factors[index]),
                              step_size=scenario.dt)
@@ -45,8 +45,8 @@ def _detailed(index, scenario):
     """
     import dataclasses
 
-    from wagon_exudyn.parameters import freight_wagon
-    from wagon_exudyn.wagon import DetailedWagon
+    from wagon_exudyn.wagon.parameters import freight_wagon
+    from wagon_exudyn.wagon.model import DetailedWagon
     p = freight_wagon()
     mass = scenario.consist.vehicles[index].mass
     p = dataclasses.replace(p, carbody_mass=p.carbody_mass - (p.total_mass - mass))
@@ -129,9 +129,9 @@ class Simulation:
         Co-simulation macro-step H [s] (default: the LTD step, or 1 ms if larger); a whole multiple of the LTD
         step and of the wagons' solver steps.
     order, extrapolation, iterations
-        See :class:`cosim.master.Master`.
+        See :class:`cosim.master.master.Master`.
     parallel : bool
-        Step the detailed wagons concurrently (:mod:`cosim.parallel`): the first one in this process beside the
+        Step the detailed wagons concurrently (:mod:`cosim.master.processes`): the first one in this process beside the
         LTD core, every other one in its own process, so that N wagons use N processes (one per core on a
         machine with N cores) and none waits idle for the others. Under ``order="jacobi"`` the LTD core steps
         concurrently too. The factory must be a module-level function.
@@ -161,7 +161,7 @@ class Simulation:
                                  "or a factory f(vehicle_index, scenario)")
             h = sc.dt if macro_step is None else float(macro_step)
             if parallel:        # the processes start first: they import and build while this one builds its own
-                from cosim.parallel import ProcessUnit
+                from cosim.master.processes import ProcessUnit
                 units = {i: ProcessUnit(factory, i, sc) for i in self.detailed[1:]}
                 units[self.detailed[0]] = factory(self.detailed[0], sc)
             else:
@@ -181,14 +181,14 @@ class Simulation:
             self.master.initialize(sc.front_position)
             for w in self.master.wagons:
                 if "wheel_Q" in w.unit.outputs():      # a wagon with wheels: watch it for derailment
-                    from wagon_exudyn.indices import DerailmentMonitor, nadal_limit
-                    from wagon_exudyn.wagon import WHEELS
+                    from wagon_exudyn.wagon.indices import DerailmentMonitor, nadal_limit
+                    from wagon_exudyn.wagon.model import WHEELS
                     self._monitors[w.index] = DerailmentMonitor(WHEELS, limit=nadal_limit(),
                                                                 vehicle=f"detailed wagon at vehicle {w.index}")
 
     def group_attrs(self) -> dict:
         """Attributes of the detailed groups: the wheel order of each wagon with wheels."""
-        from wagon_exudyn.wagon import WHEELS
+        from wagon_exudyn.wagon.model import WHEELS
         return {f"detailed/vehicle_{i}": {"wheels": " ".join(WHEELS)} for i in self._monitors}
 
     def _advance(self) -> bool:
@@ -252,7 +252,7 @@ class Simulation:
 
         Returns
         -------
-        cosim.results.Results
+        cosim.results.files.Results
             Every output instant as numpy arrays (the same content as the file).
 
         Raises

@@ -9,7 +9,7 @@ Vehicles marked ``prescribed`` are not integrated: their motion over the call is
 ``s0 + v0 tau + a0 tau^2 / 2`` (the co-simulation master's extrapolation of a detailed wagon), and the connection
 forces acting on them are read back, averaged over the call.
 
-:mod:`ltd_core.integrator_numpy` implements the same equations in plain numpy as the test oracle.
+:mod:`tests.ltd_core.integrator_numpy` implements the same equations in plain numpy as the test oracle.
 
 Work terms are accumulated so that kinetic energy closes exactly against them: a force F acting over a step
 does the work ``F dt (v_old + v_new) / 2``. The work done on the connections is ``F (delta_new - delta_old)``.
@@ -19,7 +19,6 @@ from __future__ import annotations
 import math
 from collections import namedtuple
 
-import numpy as np
 from numba import njit
 
 from ltd_core.track_interp import point_and_tangent

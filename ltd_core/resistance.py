@@ -14,7 +14,7 @@ KMH = 3.6           # (km/h) per (m/s)
 CURVING_N_PER_KG_M = 6.116
 #: Where a detailed (multibody) vehicle's curving resistance comes from: "eq3", the formula above as on every
 #: other vehicle, on top of its creep forces' drag; "contact", the creep forces alone (see
-#: wagon_exudyn.wagon.DetailedWagon, the scenario key detailed_wagon.curving_resistance).
+#: wagon_exudyn.wagon.model.DetailedWagon, the scenario key detailed_wagon.curving_resistance).
 CURVING_RESISTANCE_SOURCES = ("eq3", "contact")
 
 

@@ -94,7 +94,7 @@ class Scenario:
     force_limit: float
     front_position: float
     #: where the detailed wagons' curving resistance comes from: "eq3" or "contact" (see
-    #: wagon_exudyn.wagon.DetailedWagon); the scenario key ``detailed_wagon.curving_resistance``
+    #: wagon_exudyn.wagon.model.DetailedWagon); the scenario key ``detailed_wagon.curving_resistance``
     detailed_curving_resistance: str = "eq3"
 
     def with_values(self, changes: dict) -> "Scenario":

@@ -1,7 +1,6 @@
 """Shared helpers for the test suite: small trains and tracks built directly from the model objects."""
 import os
 
-import numpy as np
 import pytest
 
 os.environ.setdefault("MPLBACKEND", "Agg")

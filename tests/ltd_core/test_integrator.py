@@ -4,7 +4,7 @@ import pytest
 
 from ltd_core import integrator as kern
 from ltd_core.errors import InstabilityError, ModelError
-from ltd_core.integrator_numpy import advance_numpy
+from tests.ltd_core.integrator_numpy import advance_numpy
 from ltd_core.train import LTDTrain
 from scenarios.loader import load_scenario
 from tests.conftest import constant_pull, straight_track, uniform_chain

@@ -9,8 +9,8 @@ import pathlib
 
 import pytest
 
-from wagon_exudyn.contact import ContactTable
-from wagon_exudyn.profiles import s1002, uic60
+from wagon_exudyn.wheel_rail.contact import ContactTable
+from wagon_exudyn.wheel_rail.profiles import s1002, uic60
 
 _REPO = pathlib.Path(__file__).resolve().parents[2]
 _SHARED = pathlib.Path(os.environ.get("LONGTRAIN_SHARED", _REPO.parent / "shared"))

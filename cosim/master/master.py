@@ -1,0 +1,267 @@
+"""The co-simulation master: the LTD core and detailed wagon units exchanging coupler kinematics and forces.
+
+Each detailed wagon keeps its place in the LTD core as a vehicle whose motion is prescribed from the wagon's
+carbody; the connection laws (slack, draft gear hysteresis) stay in the LTD core, which evaluates every
+connection, those touching a detailed wagon included, from the coupling-point kinematics of both sides. The
+connection forces, as vectors in the track plane, are applied at the wagon's coupling points.
+
+Orders
+------
+``"gauss-seidel"``: the wagons step first under coupler forces extrapolated from the last macro-steps, then the
+LTD core steps with the wagons' carbody motion interpolated (cubic Hermite) between their start and end states.
+``"jacobi"``: all units step from the same instant with extrapolated inputs (wagon motion and forces); they may
+then run in parallel.
+
+Extrapolation of order 0, 1, 2 uses the last one, two or three values at macro-step boundaries. Motion is never
+extrapolated as a held absolute position (order 0 holds the velocity): a held position under a 40 MN/m coupler
+at 20 m/s gives a false force of about k v H / 2 (see DESIGN.md).
+
+The work done by the connection forces on each detailed wagon is accounted on both sides (in the LTD core on
+the prescribed vehicle, in the wagon on its coupling points); their difference is the energy the coupling
+created or destroyed, reported as the coupling error of the run.
+
+A macro-step's arithmetic (prescription, the LTD core's steps, interface forces, extrapolation) is one call of
+compiled code, :func:`cosim.master.macro_step.exchange_step`, on arrays this class keeps; the wagon units read
+their coupler loads from rows of the master's load array (``bind_coupler_loads``), so that the Python of a
+macro-step is the units' steps and the reading of their motion. Units without ``bind_coupler_loads`` get
+``set_coupler_loads`` each step.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from cosim.master import macro_step as mk
+from cosim.errors import CosimError
+from cosim.master.shared_memory import loads_from_floats
+from ltd_core.integrator import OK
+
+ORDERS = ("gauss-seidel", "jacobi")
+#: Macro-step boundaries kept in the histories (order 2 extrapolation needs three).
+DEPTH = 3
+
+
+@dataclass
+class _Wagon:
+    index: int
+    unit: object
+    start: object = None        # the unit's start_step (units in other processes) or do_step
+    finish: object = None       # the unit's finish_step, or None
+    loads: object = None        # the unit's row of the master's load array
+    bound: bool = False         # the unit reads its loads from that row itself (bind_coupler_loads)
+
+
+class Master:
+    """Couples an :class:`ltd_core.train.LTDTrain` with wagon units at given vehicle indices.
+
+    Parameters
+    ----------
+    train : LTDTrain
+        The whole train; it must not be initialised yet.
+    units : dict[int, WagonUnit]
+        Vehicle index -> wagon unit (not initialised).
+    macro_step : float
+        H [s], a whole multiple of the LTD step and of every unit's step.
+    order : "gauss-seidel" or "jacobi"
+    extrapolation : 0, 1 or 2
+    iterations : int
+        Extra Gauss-Seidel passes per macro-step (0: none): the wagons and the LTD core are stepped again from
+        their saved states with forces interpolated between the macro-step's ends, until the interface forces
+        change by less than ``tolerance`` [N].
+    """
+
+    def __init__(self, train, units: dict, *, macro_step: float, order: str = "gauss-seidel",
+                 extrapolation: int = 1, iterations: int = 0, tolerance: float = 1.0):
+        if order not in ORDERS:
+            raise CosimError(f"order: {order!r} is not allowed; it must be one of {list(ORDERS)}")
+        if extrapolation not in (0, 1, 2):
+            raise CosimError(f"extrapolation: {extrapolation!r} is not allowed; it must be 0, 1 or 2")
+        if not isinstance(iterations, int) or iterations < 0:
+            raise CosimError(f"iterations: {iterations!r} is not allowed; it must be an integer >= 0")
+        if iterations and order != "gauss-seidel":
+            raise CosimError("iterations: iterating a macro-step is implemented for order='gauss-seidel' only")
+        n = train.consist.n_vehicles
+        for i in units:
+            if not (isinstance(i, (int, np.integer)) and 0 <= i < n):
+                raise CosimError(f"detailed: vehicle {i!r} is outside the train (vehicles 0..{n - 1})")
+            if train.consist.vehicles[i].is_locomotive:
+                raise CosimError(f"detailed: vehicle {i} is a locomotive; only wagons can be detailed "
+                                 f"(locomotives are {train.consist.locomotive_indices.tolist()})")
+        try:
+            train.steps_for(macro_step)
+        except ValueError as exc:
+            raise CosimError(f"macro_step: {exc}") from None
+        for i, u in units.items():
+            try:
+                u.check_steps(macro_step)
+            except ValueError as exc:
+                raise CosimError(f"macro_step for the wagon at vehicle {i}: {exc}") from None
+        self.train, self.h = train, float(macro_step)
+        self.order, self.extrapolation = order, int(extrapolation)
+        self.iterations, self.tolerance = iterations, float(tolerance)
+        self.wagons = [_Wagon(int(i), u) for i, u in sorted(units.items())]
+        self.iterations_done = 0
+
+    # ---- lifecycle ---------------------------------------------------------------------------------------
+    def initialize(self, front_position: float | None = None, speed: float = 0.0, start_time: float = 0.0):
+        tr = self.train
+        tr.initialize(front_position, speed, start_time)
+        for w in self.wagons:            # units in other processes initialise concurrently
+            s, v = float(tr.state.s[w.index]), float(tr.state.v[w.index])
+            w.unit.initialize(start_time, s, v)
+        nw = len(self.wagons)
+        # the master's state, in arrays the compiled macro-step (cosim.master.macro_step) works on
+        self._index = np.array([w.index for w in self.wagons], dtype=np.int64)
+        self._motion = np.zeros((nw, DEPTH, 3))
+        self._motion_in = np.zeros((nw, 3))
+        self._forces = np.zeros((nw, DEPTH, 4))
+        self._loads = np.zeros((nw, 2, 3, 2))
+        self._counts = np.zeros(2, dtype=np.int64)
+        self._face = np.zeros((nw, 4))
+        h = self.h
+        self._powers = np.array([h, h**2, h**3])
+        self._mode = mk.GAUSS_SEIDEL if self.order == "gauss-seidel" else mk.JACOBI
+        self._n_steps = tr.steps_for(h)
+        self._unread = []                 # (row, unit) of the units the master asks for their motion
+        # Where the units write their end motion (bind_motion). Gauss-Seidel: the row the exchange takes next,
+        # without the acceleration its Hermite does not use. Jacobi: rows apart, taken after the step, since its
+        # exchange takes the start motion while the units step.
+        gauss_seidel = self._mode == mk.GAUSS_SEIDEL
+        self._motion_end = self._motion_in if gauss_seidel else np.zeros((nw, 3))
+        for k, w in enumerate(self.wagons):
+            m = w.unit.motion()
+            self._motion_in[k] = (m.s, m.v, m.a)
+            w.start = getattr(w.unit, "start_step", w.unit.do_step)
+            w.finish = getattr(w.unit, "finish_step", None)
+            w.loads = self._loads[k]
+            w.bound = hasattr(w.unit, "bind_coupler_loads")
+            if w.bound:
+                w.unit.bind_coupler_loads(w.loads)
+            if hasattr(w.unit, "bind_motion"):
+                w.unit.bind_motion(self._motion_end[k], acceleration=not gauss_seidel)
+            else:
+                self._unread.append((k, w.unit))
+        self._remote = [w for w in self.wagons if w.finish is not None]
+        self._local = [w for w in self.wagons if w.finish is None]
+        self._unbound = [w for w in self.wagons if not w.bound]
+        self._units = [w.unit for w in self.wagons]
+        self._packed = None
+        # the vehicles' prescription (the mask) and the first step's, extrapolated from the start state
+        m = self._motion_in
+        tr.set_prescribed_motion(self._index.tolist(), m[:, 0].tolist(), m[:, 1].tolist(),
+                                 (m[:, 2] if self.extrapolation >= 1 else 0.0 * m[:, 2]).tolist(), [0.0] * nw)
+        if self._mode == mk.GAUSS_SEIDEL:  # its history starts with the start state (Jacobi's call adds it)
+            mk.push(self._motion, self._motion_in)
+            self._counts[0] = 1
+        force, ex, ey = tr.connection_force_arrays()
+        tb = tr.trk
+        mk.interface_forces(self._index, force, ex, ey, tr.state.s, tb.planar, tb.ds, tb.x, tb.y, tb.tx, tb.ty,
+                            self._face)
+        mk.push(self._forces, self._face)
+        self._counts[1] = 1
+        mk.extrapolate_loads(self._forces, 1, self.extrapolation, self._powers, self._loads)
+        return self
+
+    def _read_motion(self):
+        """The carbody's (s, v, a) at the step's end into the row the exchange takes next: from the units' bound
+        outputs, and from motion() (the carbody alone, full outputs at output instants only) of the others."""
+        m = self._motion_in
+        if self._motion_end is not m:
+            m[...] = self._motion_end
+        for k, u in self._unread:
+            m[k] = u.motion()[1:]
+
+    def _start_wagons(self):
+        """Start every wagon's step under the loads in the master's array: first those in other processes
+        (they run concurrently), then those in this process (they step here meanwhile)."""
+        h = self.h
+        for w in self._unbound:
+            w.unit.set_coupler_loads(*loads_from_floats(w.loads.ravel().tolist()))
+        for w in self._remote:
+            w.start(h)
+        for w in self._local:
+            w.start(h)
+
+    def _finish_wagons(self):
+        for w in self._remote:
+            w.finish()
+
+    def _exchange(self) -> bool:
+        """The compiled part of the macro-step: prescription, LTD steps, interface forces, next loads."""
+        tr = self.train
+        packed = tr.packed_arrays()
+        if packed is not self._packed:     # the arguments, gathered once (a macro-step costs microseconds)
+            self._packed = packed
+            self._kargs = (self._mode, self.extrapolation, self._n_steps, self._index, self._motion,
+                           self._motion_in, self._forces, self._loads, self._counts, self._powers, self._face,
+                           tr.dt, tr.force_limit) + packed
+            self._kernel = mk.compiled_entry(mk.exchange_step, self._kargs)
+        status = self._kernel(*self._kargs)
+        tr.outputs_valid = True
+        return status == OK or tr.check_status(status)
+
+    def do_step(self) -> bool:
+        """One macro-step. Returns False once the train reached the end of the track."""
+        if self.train.finished:
+            return False
+        if self._mode == mk.JACOBI:
+            # every unit from the same instant: wagons in their processes while the LTD core steps here
+            self._start_wagons()
+            try:
+                going = self._exchange()
+            finally:
+                self._finish_wagons()
+            self._read_motion()        # the next call's start state
+            return going
+        if self.iterations:
+            return self._iterated_step()
+        self._step_wagons()
+        return self._exchange()
+
+    def _step_wagons(self):
+        """The wagons' step under the loads in the master's array, and their motion at its end (Gauss-Seidel)."""
+        self._start_wagons()
+        self._finish_wagons()
+        self._read_motion()
+
+    def _iterated_step(self) -> bool:
+        """A Gauss-Seidel macro-step redone, from the saved states, with loads linear between its ends, until
+        the end forces change by less than the tolerance."""
+        h = self.h
+        arrays = (self._motion, self._forces, self._counts, self._loads)
+        saved = (self.train.get_state(), [u.get_state() for u in self._units], [a.copy() for a in arrays])
+        for attempt in range(self.iterations + 1):
+            used = self._loads.copy()        # the exchange writes the next macro-step's loads there
+            self._step_wagons()
+            going = self._exchange()
+            if attempt == self.iterations:
+                break
+            end = self._forces[:, -1]
+            pred = used[:, :, 0] + h * used[:, :, 1] + 0.5 * h * h * used[:, :, 2]    # (wagon, end, comp)
+            if np.max(np.abs(end - pred.reshape(len(self.wagons), 4)), initial=0.0) < self.tolerance:
+                break
+            self.iterations_done += 1
+            start = saved[2][1][:, -1]
+            linear = np.empty_like(self._loads)
+            linear[:, :, 0] = start.reshape(-1, 2, 2)
+            linear[:, :, 1] = ((end - start) / h).reshape(-1, 2, 2)
+            linear[:, :, 2] = (0.0 * start).reshape(-1, 2, 2)
+            self.train.set_state(saved[0])
+            for u, st in zip(self._units, saved[1]):
+                u.set_state(st)
+            for a, b in zip(arrays, saved[2]):
+                a[...] = b
+            self._loads[...] = linear
+        return going
+
+    # ---- results -----------------------------------------------------------------------------------------
+    def interface_energy(self) -> dict:
+        """Work [J] of the connection forces on each detailed wagon, seen by the LTD core and by the wagon."""
+        ltd = {w.index: float(self.train.state.presc_work[w.index]) for w in self.wagons}
+        wag = {w.index: float(w.unit.outputs()["coupler_work"]) for w in self.wagons}
+        return {"ltd": ltd, "wagon": wag, "error": {i: wag[i] - ltd[i] for i in ltd}}
+
+    def close(self):
+        for w in self.wagons:
+            w.unit.close()

@@ -1,0 +1,651 @@
+"""The results file of a run (HDF5): one writer that appends as the run goes, one reader.
+
+Layout (see DESIGN.md, "Results file")::
+
+    /time                       (n_t,)          s    dimension scale, unlimited
+    /vehicle, /connection       (n_veh,), (n_conn,)  index dimension scales
+    /rows_flushed               ()              1    rows of every time series that are safely on disk
+    /vehicles/<static>          (n_veh,)             mass, length, type, name, is_locomotive
+    /vehicles/<series>          (n_t, n_veh)         position, velocity, traction_force, resistance_force
+    /connections/<static>       (n_conn,)            type, label, front_vehicle, rear_vehicle
+    /connections/<series>       (n_t, n_conn)        force, deflection
+    /energy/<series>            (n_t,)          J
+    /track/...                  own scales s, transition, curve
+    /<group>/<series>           (n_t, ...)           e.g. detailed/vehicle_2/wheel_Q (n_t, 8), cosim/...
+
+Every dataset carries ``units`` and ``long_name`` from :data:`UNITS`, the one registry of names; a name that
+is not registered is refused, so nothing is written without a unit. ``/time``, ``/vehicle``, ``/connection``
+and the track axes are HDF5 dimension scales, so ``xarray.open_dataset(path, engine="h5netcdf")`` (and
+``group="vehicles"``, ``"connections"``, ``"energy"``, ...) reads the file with named dimensions.
+"""
+from __future__ import annotations
+
+import dataclasses
+import fnmatch
+import importlib.metadata
+import json
+import os
+import pathlib
+from typing import Any
+
+import h5py
+import numpy as np
+
+from cosim.errors import CosimError
+
+FORMAT = "longtrain results"
+FORMAT_VERSION = 1
+
+# path -> (units, long_name, dims). "time" as the first dim marks a time series (appended); the other dims
+# name dimension scales: "vehicle", "connection" at the root, "s", "transition", "curve" in /track, and any
+# other name (wheel, axle, interface) an index scale created beside the dataset in its own group.
+# Units follow UDUNITS spelling; "1" is dimensionless, "" marks text that is no physical quantity.
+# Patterns (fnmatch) cover families such as detailed/vehicle_<k>/...
+_REGISTRY: dict[str, tuple[str, str, tuple[str, ...]]] = {
+    "time": ("s", "time", ("time",)),
+    "vehicle": ("1", "vehicle index in the consist (0 = leading locomotive)", ("vehicle",)),
+    "connection": ("1", "connection index (connection k joins vehicles k and k+1)", ("connection",)),
+    "rows_flushed": ("1", "number of output instants safely written to the file", ()),
+    "vehicles/mass": ("kg", "vehicle mass", ("vehicle",)),
+    "vehicles/length": ("m", "vehicle length over couplers", ("vehicle",)),
+    "vehicles/type": ("", "vehicle type", ("vehicle",)),
+    "vehicles/name": ("", "vehicle name", ("vehicle",)),
+    "vehicles/is_locomotive": ("1", "true for a locomotive, false for a wagon", ("vehicle",)),
+    "vehicles/position": ("m", "position of the vehicle centre along the track", ("time", "vehicle")),
+    "vehicles/velocity": ("m/s", "vehicle speed along the track", ("time", "vehicle")),
+    "vehicles/acceleration": ("m/s2", "vehicle acceleration along the track", ("time", "vehicle")),
+    "vehicles/traction_force": ("N", "traction (+) or dynamic braking (-) force, 0 on wagons",
+                                ("time", "vehicle")),
+    "vehicles/resistance_force": ("N", "propulsion, curving and gradient resistance, signed along the track",
+                                  ("time", "vehicle")),
+    "connections/type": ("", "connection type (coupler or drawbar)", ("connection",)),
+    "connections/label": ("", "connection label in the reference numbering", ("connection",)),
+    "connections/front_vehicle": ("1", "index of the vehicle ahead of the connection", ("connection",)),
+    "connections/rear_vehicle": ("1", "index of the vehicle behind the connection", ("connection",)),
+    "connections/force": ("N", "connection force (tension positive)", ("time", "connection")),
+    "connections/deflection": ("m", "connection deflection (extension positive)", ("time", "connection")),
+    "energy/kinetic": ("J", "kinetic energy of the train", ("time",)),
+    "energy/stored": ("J", "elastic energy stored in the connections", ("time",)),
+    "energy/traction_work": ("J", "work done by traction and dynamic braking", ("time",)),
+    "energy/resistance_work": ("J", "work done by the resistance forces", ("time",)),
+    "energy/dissipated": ("J", "energy dissipated in draft gears, suspension and contact", ("time",)),
+    "track/s": ("m", "distance along the track", ("s",)),
+    "track/speed_limit": ("m/s", "speed limit", ("s",)),
+    "track/curvature": ("1/m", "curvature of the track centre line (left positive)", ("s",)),
+    "track/cant": ("m", "cant (superelevation)", ("s",)),
+    "track/gradient": ("1", "gradient (rise over run, uphill positive)", ("s",)),
+    "track/transition": ("1", "clothoid transition index", ("transition",)),
+    "track/transition_start": ("m", "start of a clothoid transition", ("transition",)),
+    "track/transition_end": ("m", "end of a clothoid transition", ("transition",)),
+    "track/curve": ("1", "curve index", ("curve",)),
+    "track/curve_number": ("1", "curve number in the reference numbering", ("curve",)),
+    "track/curve_start": ("m", "start of the circular curve", ("curve",)),
+    "track/curve_end": ("m", "end of the circular curve", ("curve",)),
+    "track/curve_radius": ("m", "radius of the circular curve", ("curve",)),
+    "detailed/vehicle_*/wheel_Q": ("N", "vertical wheel-rail force Q", ("time", "wheel")),
+    "detailed/vehicle_*/wheel_Y": ("N", "lateral wheel-rail force Y", ("time", "wheel")),
+    "detailed/vehicle_*/Y_Q": ("1", "derailment quotient Y/Q", ("time", "wheel")),
+    "detailed/vehicle_*/dQ_Q": ("1", "wheel unloading dQ/Q", ("time", "wheel")),
+    "detailed/vehicle_*/Y_Q_2m": ("1", "derailment quotient Y/Q, 2 m sliding mean (EN 14363); in a train run "
+                                  "the largest since the previous sample", ("time", "wheel")),
+    "detailed/vehicle_*/track_shift_force": ("N", "track shift force (sum of Y) per axle", ("time", "axle")),
+    "cosim/macro_step": ("s", "macro-step size", ("time",)),
+    "cosim/iterations": ("1", "coupling iterations of the macro-step", ("time",)),
+    "cosim/interface_work_ltd": ("J", "work through each coupling interface, LTD side",
+                                 ("time", "interface")),
+    "cosim/interface_work_detailed": ("J", "work through each coupling interface, detailed side",
+                                      ("time", "interface")),
+    "cosim/interface_energy_error": ("J", "coupling energy error per interface (LTD minus detailed work)",
+                                     ("time", "interface")),
+}
+
+UNITS: dict[str, tuple[str, str]] = {path: (u, name) for path, (u, name, _) in _REGISTRY.items()}
+DIMS: dict[str, tuple[str, ...]] = {path: dims for path, (_, _, dims) in _REGISTRY.items()}
+
+_ROOT_SCALES = ("time", "vehicle", "connection")
+_TRACK_SCALES = ("s", "transition", "curve")
+_TRACK_INDEX = {"transition": "track/transition", "curve": "track/curve"}
+_RESERVED_ATTRS = ("format", "format_version", "scenario", "longtrain_version", "complete", "status_message")
+_REQUIRED = {
+    "vehicles": ("position", "velocity", "traction_force", "resistance_force"),
+    "connections": ("force", "deflection"),
+    "energy": ("kinetic", "stored", "traction_work", "resistance_work", "dissipated"),
+}
+_VEHICLE_STATIC = ("mass", "length", "type", "name", "is_locomotive")
+_CONNECTION_STATIC = ("type", "label", "front_vehicle", "rear_vehicle")
+
+
+def register_dataset(path: str, units: str, long_name: str, dims: tuple[str, ...]) -> None:
+    """Add a dataset name (or an fnmatch pattern) to the registry, e.g. for a new output of the master.
+
+    ``dims`` starts with ``"time"`` for a series that is appended at every output instant.
+    """
+    if not isinstance(units, str) or not long_name:
+        raise CosimError(f"register_dataset({path!r}): units must be a string and long_name non-empty")
+    _REGISTRY[path] = (units, long_name, tuple(dims))
+    UNITS[path] = (units, long_name)
+    DIMS[path] = tuple(dims)
+
+
+def _entry(path: str) -> tuple[str, str, tuple[str, ...]]:
+    if path in _REGISTRY:
+        return _REGISTRY[path]
+    for pattern, entry in _REGISTRY.items():
+        if any(c in pattern for c in "*?[") and fnmatch.fnmatchcase(path, pattern):
+            return entry
+    group = path.rpartition("/")[0]
+    known = sorted(p for p in _REGISTRY if fnmatch.fnmatchcase(group, p.rpartition("/")[0]))
+    raise CosimError(f"results dataset {path!r} is not in cosim.results.files.UNITS, so it has no unit; "
+                     f"known names in {group or 'the root'!r}: {', '.join(known) or 'none'} "
+                     f"(add new names with cosim.results.files.register_dataset)")
+
+
+def _version() -> str:
+    try:
+        return importlib.metadata.version("longtrain")
+    except importlib.metadata.PackageNotFoundError:
+        return "0+unknown"
+
+
+def _json_default(obj: Any) -> Any:
+    if isinstance(obj, (np.generic, np.ndarray)):
+        return obj.tolist()
+    if isinstance(obj, os.PathLike):
+        return os.fspath(obj)
+    raise TypeError(f"{type(obj).__name__} is not JSON serialisable")
+
+
+def _as_array(path: str, value: Any) -> np.ndarray:
+    """The array to store: text datasets (units "") become UTF-8 variable-length strings, numbers keep their
+    dtype."""
+    arr = np.asarray(value)
+    if _entry(path)[0] == "":
+        if not all(isinstance(v, str) for v in arr.flat):
+            raise CosimError(f"results dataset {path!r}: {value!r} is not allowed; it must be a list of str")
+        return np.asarray(arr, dtype=object)
+    if arr.dtype.kind not in "biuf":
+        raise CosimError(f"results dataset {path!r}: dtype {arr.dtype} is not allowed; it must be numeric or "
+                         f"boolean")
+    return arr
+
+
+class ResultsWriter:
+    """Write the results of one run to an HDF5 file, appending output instants as the run goes.
+
+    Parameters
+    ----------
+    path : str or path-like
+        File to create (overwritten if it exists).
+    scenario : dict
+        The validated scenario, JSON-able; stored as JSON text in the root attribute ``scenario``.
+    vehicles : dict
+        Static data per vehicle: ``mass`` (n_veh,) kg, ``length`` (n_veh,) m, ``type``, ``name`` (lists of
+        str), ``is_locomotive`` (n_veh,) bool.
+    connections : dict
+        Static data per connection: ``type`` ("coupler"/"drawbar"), ``label`` (e.g. "coupler 2"),
+        ``front_vehicle`` = k and ``rear_vehicle`` = k + 1, each (n_conn,) with n_conn = n_veh - 1.
+    track : dict, optional
+        ``s`` (n_s,) m strictly increasing, with ``speed_limit`` m/s, ``curvature`` 1/m, ``cant`` m,
+        ``gradient`` (-) sampled at ``s``; ``transition_start``/``transition_end`` m (clothoid spans);
+        ``curve_number``, ``curve_start``, ``curve_end``, ``curve_radius`` m.
+    attrs : dict, optional
+        Further root attributes (str, numbers, bool or 1-d arrays).
+    group_attrs : dict, optional
+        Attributes of the extra groups, e.g. ``{"detailed/vehicle_2": {"wheels": "1R 1L 2R 2L ..."}}``.
+    chunk_rows : int
+        Output instants per HDF5 chunk.
+    progress_total : float, optional
+        Simulated end time in s; if given, a progress bar follows the appended time.
+    """
+
+    def __init__(self, path, *, scenario: dict, vehicles: dict, connections: dict, track: dict | None = None,
+                 attrs: dict | None = None, group_attrs: dict | None = None, chunk_rows: int = 256,
+                 progress_total: float | None = None):
+        if not isinstance(chunk_rows, (int, np.integer)) or chunk_rows < 1:
+            raise CosimError(f"ResultsWriter.chunk_rows: {chunk_rows!r} is not allowed; it must be an int >= 1")
+        self.path = pathlib.Path(path)
+        self._chunk_rows = int(chunk_rows)
+        self._group_attrs = {g: self._check_attrs(a) for g, a in (group_attrs or {}).items()}
+        try:
+            scenario_json = json.dumps(scenario, default=_json_default)
+        except (TypeError, ValueError) as exc:
+            raise CosimError(f"ResultsWriter.scenario: not JSON-able ({exc})") from exc
+        static_v = self._check_static("vehicles", vehicles, _VEHICLE_STATIC)
+        static_c = self._check_static("connections", connections, _CONNECTION_STATIC)
+        self.n_vehicles = len(static_v["mass"])
+        self.n_connections = len(static_c["type"])
+        self._check_consist(static_v, static_c)
+        static_t = self._check_track(track) if track is not None else {}
+        root_attrs = self._check_attrs(attrs or {})
+
+        self._file = h5py.File(self.path, "w", libver="latest")
+        self._n = 0               # rows committed (flushed and counted in /rows_flushed)
+        self._series: dict[str, h5py.Dataset] | None = None
+        self._closed = False
+        try:
+            self._write_layout(scenario_json, root_attrs, static_v, static_c, static_t)
+        except BaseException:
+            self._file.close()
+            raise
+        self._progress = None
+        if progress_total is not None:
+            from tqdm import tqdm
+            self._progress = tqdm(total=float(progress_total), unit="s", desc=self.path.name,
+                                  bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s [{elapsed}<{remaining}]")
+
+    def _write_layout(self, scenario_json, root_attrs, static_v, static_c, static_t) -> None:
+        """Root attributes, the dimension scales and the static data, before any output instant."""
+        f = self._file
+        f.attrs["format"] = FORMAT
+        f.attrs["format_version"] = np.int64(FORMAT_VERSION)
+        f.attrs["scenario"] = scenario_json
+        f.attrs["longtrain_version"] = _version()
+        # Written now, so a killed run reads as incomplete; close() sets the final values.
+        f.attrs["complete"] = False
+        f.attrs["status_message"] = "running"
+        for key, value in root_attrs.items():
+            f.attrs[key] = value
+        self._create("time", np.zeros(0), series=True).make_scale("time")
+        self._create("rows_flushed", np.int64(0))
+        for name, n in (("vehicle", self.n_vehicles), ("connection", self.n_connections)):
+            self._create(name, np.arange(n, dtype=np.int64)).make_scale(name)
+        for group, static in (("vehicles", static_v), ("connections", static_c), ("track", static_t)):
+            for key, value in static.items():
+                ds = self._create(f"{group}/{key}", value)
+                if key == "s" and group == "track":
+                    ds.make_scale("s")
+        f.flush()
+
+    # ---- validation -------------------------------------------------------------------------------------
+    @staticmethod
+    def _check_static(group: str, data: dict, required: tuple[str, ...]) -> dict[str, np.ndarray]:
+        missing = [k for k in required if k not in data]
+        if missing:
+            raise CosimError(f"ResultsWriter.{group}: missing {', '.join(missing)}; required are "
+                             f"{', '.join(required)}")
+        out = {}
+        for key, value in data.items():
+            path = f"{group}/{key}"
+            if _entry(path)[2][:1] == ("time",):
+                raise CosimError(f"ResultsWriter.{group}: {key!r} is a time series; pass it to append()")
+            arr = _as_array(path, value)
+            if arr.ndim != 1:
+                raise CosimError(f"results dataset {path!r}: shape {arr.shape} is not allowed; it must be 1-d")
+            out[key] = arr
+        n = len(out[required[0]])
+        for key, arr in out.items():
+            if len(arr) != n:
+                raise CosimError(f"results dataset '{group}/{key}': length {len(arr)} differs from "
+                                 f"'{group}/{required[0]}' ({n})")
+        return out
+
+    def _check_consist(self, v: dict, c: dict) -> None:
+        if self.n_vehicles < 1:
+            raise CosimError("ResultsWriter.vehicles: 0 vehicles; a train needs at least one")
+        for key in ("mass", "length"):
+            arr = v[key]
+            if arr.dtype.kind not in "iuf" or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+                raise CosimError(f"results dataset 'vehicles/{key}': {arr!r} is not allowed; every value must "
+                                 f"be finite and > 0")
+        if self.n_connections != self.n_vehicles - 1:
+            raise CosimError(f"ResultsWriter.connections: {self.n_connections} connections for "
+                             f"{self.n_vehicles} vehicles; there must be n_vehicles - 1 = {self.n_vehicles - 1}")
+        bad = sorted(set(c["type"].tolist()) - {"coupler", "drawbar"})
+        if bad:
+            raise CosimError(f"results dataset 'connections/type': {bad} not allowed; use 'coupler' or 'drawbar'")
+        k = np.arange(self.n_connections)
+        for key, expect in (("front_vehicle", k), ("rear_vehicle", k + 1)):
+            if c[key].dtype.kind not in "iu" or not np.array_equal(c[key], expect):
+                raise CosimError(f"results dataset 'connections/{key}': {c[key].tolist()} is not allowed; "
+                                 f"connection k joins vehicles k and k+1, so it must be {expect.tolist()}")
+
+    @staticmethod
+    def _check_track(track: dict) -> dict[str, np.ndarray]:
+        if "s" not in track:
+            raise CosimError("ResultsWriter.track: 's' is missing; the track profile needs its abscissa")
+        out = {}
+        for key, value in track.items():
+            if key in _TRACK_INDEX:
+                raise CosimError(f"ResultsWriter.track: {key!r} is an index written by the writer itself")
+            arr = _as_array(f"track/{key}", value)
+            if arr.ndim != 1:
+                raise CosimError(f"results dataset 'track/{key}': shape {arr.shape} is not allowed; it must "
+                                 f"be 1-d")
+            out[key] = arr
+        out = {"s": out.pop("s"), **out}  # the abscissa first: it is the scale the profile attaches to
+        s = out["s"]
+        if len(s) < 1 or not np.all(np.isfinite(s)) or np.any(np.diff(s) <= 0):
+            raise CosimError("results dataset 'track/s': it must be finite and strictly increasing")
+        lengths: dict[str, tuple[str, int]] = {}
+        for key, arr in out.items():
+            dim = _entry(f"track/{key}")[2][0]
+            first = lengths.setdefault(dim, (key, len(arr)))
+            if first[1] != len(arr):
+                raise CosimError(f"results dataset 'track/{key}': length {len(arr)} differs from "
+                                 f"'track/{first[0]}' ({first[1]}), which share the dimension {dim!r}")
+        if "transition_start" in out and "transition_end" in out:
+            if np.any(out["transition_end"] < out["transition_start"]):
+                raise CosimError("results dataset 'track/transition_end': a transition ends before it starts")
+        return out
+
+    @staticmethod
+    def _check_attrs(attrs: dict) -> dict:
+        out = {}
+        for key, value in attrs.items():
+            if key in _RESERVED_ATTRS:
+                raise CosimError(f"ResultsWriter.attrs: {key!r} is written by the writer itself")
+            arr = np.asarray(value) if value is not None and not isinstance(value, dict) else np.array(None)
+            if arr.ndim > 1 or (arr.dtype.kind not in "biufU"):
+                raise CosimError(f"ResultsWriter.attrs[{key!r}]: {value!r} is not allowed; use str, a number, "
+                                 f"bool or a 1-d array of them")
+            out[key] = np.asarray(arr.tolist(), dtype=h5py.string_dtype()) if arr.dtype.kind == "U" and arr.ndim \
+                else value
+        return out
+
+    # ---- creation ---------------------------------------------------------------------------------------
+    def _scale(self, dim: str, group: str, size: int) -> h5py.Dataset:
+        """The dimension scale for ``dim`` seen from ``group``, creating a local index scale if needed."""
+        f = self._file
+        if dim in _ROOT_SCALES:
+            return f[dim]
+        if dim in _TRACK_SCALES:
+            path = _TRACK_INDEX.get(dim, "track/s")
+            if path not in f:
+                self._create(path, np.arange(size, dtype=np.int64)).make_scale(dim)
+            return f[path]
+        path = f"{group}/{dim}" if group else dim
+        if path not in f:
+            scale = f.create_dataset(path, data=np.arange(size, dtype=np.int64))
+            scale.attrs["units"] = "1"
+            scale.attrs["long_name"] = f"{dim} index"
+            scale.make_scale(dim)
+        return f[path]
+
+    def _create(self, path: str, data: np.ndarray, series: bool = False) -> h5py.Dataset:
+        """Create a dataset with its units, long_name and dimension scales."""
+        units, long_name, dims = _entry(path)
+        data = np.asarray(data)
+        if series:
+            trailing = data.shape[1:]
+            # Zero-size axes (a single vehicle has no connection) cannot be chunked with a fixed size.
+            ds = self._file.create_dataset(
+                path, shape=(0,) + trailing, maxshape=(None,) + tuple(n or None for n in trailing),
+                chunks=(self._chunk_rows,) + tuple(max(n, 1) for n in trailing), dtype=data.dtype)
+        elif data.dtype == object:
+            ds = self._file.create_dataset(path, data=data, dtype=h5py.string_dtype())
+        else:
+            ds = self._file.create_dataset(path, data=data)
+        ds.attrs["units"] = units
+        ds.attrs["long_name"] = long_name
+        group = path.rpartition("/")[0]
+        if len(dims) != ds.ndim:
+            raise CosimError(f"results dataset {path!r}: shape {data.shape} has {data.ndim} axes; "
+                             f"its dimensions are {dims}")
+        for axis, dim in enumerate(dims):
+            if path.rpartition("/")[2] == dim:
+                continue  # the dataset is the scale of this dimension
+            ds.dims[axis].attach_scale(self._scale(dim, group, ds.shape[axis] if axis else len(data)))
+        return ds
+
+    # ---- appending --------------------------------------------------------------------------------------
+    def append(self, time, *, vehicles: dict, connections: dict, energy: dict, **groups) -> None:
+        """Append k output instants.
+
+        Parameters
+        ----------
+        time : (k,) array, s
+            Strictly increasing, after the last appended instant.
+        vehicles : dict of (k, n_veh) arrays
+            ``position`` m, ``velocity`` m/s, ``traction_force`` N, ``resistance_force`` N.
+        connections : dict of (k, n_conn) arrays
+            ``force`` N (tension positive), ``deflection`` m (extension positive).
+        energy : dict of (k,) arrays, J
+            ``kinetic``, ``stored``, ``traction_work``, ``resistance_work``, ``dissipated``.
+        **groups : dict of arrays whose first axis is time
+            Further groups, e.g. ``**{"detailed/vehicle_2": {"wheel_Q": (k, 8) N, ...}, "cosim": {...}}``.
+        """
+        if self._closed:
+            raise CosimError(f"ResultsWriter.append: {self.path} is already closed")
+        t = np.asarray(time, dtype=np.float64)
+        if t.ndim != 1 or len(t) == 0 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
+            raise CosimError(f"ResultsWriter.append: time {t!r} is not allowed; it must be a non-empty 1-d "
+                             f"finite strictly increasing array in s")
+        if self._n and t[0] <= self._last_time:
+            raise CosimError(f"ResultsWriter.append: time starts at {t[0]!r} s, not after the last written "
+                             f"instant {self._last_time!r} s")
+        for reserved in ("track", "time"):
+            if reserved in groups:
+                raise CosimError(f"ResultsWriter.append: group {reserved!r} is not a time series group")
+        data = self._check_rows(len(t), {"vehicles": vehicles, "connections": connections, "energy": energy,
+                                         **groups})
+        if self._series is None:
+            groups_written = {path.rpartition("/")[0] for path in data}
+            unknown = sorted(set(self._group_attrs) - groups_written)
+            if unknown:
+                raise CosimError(f"ResultsWriter.group_attrs: groups {unknown} are not written; the groups of "
+                                 f"the first append are {sorted(groups_written)}")
+            self._series = {path: self._create(path, arr, series=True) for path, arr in data.items()}
+            self._series["time"] = self._file["time"]
+            for group, attrs in self._group_attrs.items():
+                for key, value in attrs.items():
+                    self._file[group].attrs[key] = value
+            self._file.flush()
+            # SWMR (single writer, multiple readers; needs libver="latest") makes HDF5 order its metadata
+            # writes by flush dependencies, so the file on disk is always a consistent, readable HDF5 file,
+            # even if the process dies in the middle of an append (without SWMR a plain flush() leaves the
+            # file readable only if the kill falls between appends). SWMR forbids creating objects or
+            # attributes, which is why every dataset is created above on the first append and the final
+            # attributes are set by reopening in close(). A killed SWMR writer leaves the file marked "open
+            # for write"; open_results() then reads it in SWMR-read mode, and recover_results() rewrites it.
+            self._file.swmr_mode = True
+        n0, n1 = self._n, self._n + len(t)
+        for path, arr in data.items():
+            ds = self._series[path]
+            if not np.can_cast(arr.dtype, ds.dtype, "same_kind"):
+                raise CosimError(f"results dataset {path!r}: dtype {arr.dtype} cannot be stored in {ds.dtype}")
+        for path, arr in data.items():
+            ds = self._series[path]
+            ds.resize(n1, axis=0)
+            ds[n0:n1] = arr
+        self._series["time"].resize(n1, axis=0)
+        self._series["time"][n0:n1] = t
+        # Commit in two flushes: the rows reach the file before the counter that declares them valid, so a
+        # reader never trusts rows that a kill cut in half (flush() hands the bytes to the OS; a SIGKILL does
+        # not lose them, a power cut could: that would need fsync).
+        self._file.flush()
+        self._file["rows_flushed"][()] = n1
+        self._file.flush()
+        self._n = n1
+        self._last_time = float(t[-1])
+        if self._progress is not None:
+            self._progress.update(min(self._last_time, self._progress.total) - self._progress.n)
+
+    def _check_rows(self, k: int, groups: dict) -> dict[str, np.ndarray]:
+        data: dict[str, np.ndarray] = {}
+        for group, values in groups.items():
+            if not isinstance(values, dict):
+                raise CosimError(f"ResultsWriter.append: group {group!r} must be a dict of arrays")
+            missing = [key for key in _REQUIRED.get(group, ()) if key not in values]
+            if missing:
+                raise CosimError(f"ResultsWriter.append: {group} is missing {', '.join(missing)}")
+            for key, value in values.items():
+                path = f"{group}/{key}"
+                dims = _entry(path)[2]
+                arr = _as_array(path, value)
+                if dims[:1] != ("time",) or arr.dtype == object:
+                    raise CosimError(f"results dataset {path!r}: not a numeric time series (dims {dims})")
+                expect = [k] + [{"vehicle": self.n_vehicles, "connection": self.n_connections}.get(d)
+                                for d in dims[1:]]
+                if self._series is not None and path in self._series:
+                    expect = [k] + list(self._series[path].shape[1:])
+                if arr.ndim != len(dims) or any(e is not None and e != n for e, n in zip(expect, arr.shape)):
+                    shown = tuple("?" if e is None else e for e in expect)
+                    raise CosimError(f"results dataset {path!r}: shape {arr.shape} does not match {shown} "
+                                     f"= ({', '.join(dims)}) with k = {k} instants")
+                data[path] = arr
+        if self._series is not None:
+            extra = sorted(set(data) - set(self._series))
+            missing = sorted(set(self._series) - set(data) - {"time"})
+            if extra or missing:
+                raise CosimError(f"ResultsWriter.append: every append must write the datasets of the first; "
+                                 f"new: {extra or 'none'}, missing: {missing or 'none'}")
+        else:
+            self._check_local_dims(data)
+        return data
+
+    @staticmethod
+    def _check_local_dims(data: dict[str, np.ndarray]) -> None:
+        sizes: dict[tuple[str, str], tuple[str, int]] = {}
+        for path, arr in data.items():
+            group = path.rpartition("/")[0]
+            for dim, n in zip(_entry(path)[2][1:], arr.shape[1:]):
+                first = sizes.setdefault((group, dim), (path, n))
+                if first[1] != n:
+                    raise CosimError(f"results dataset {path!r}: {n} along {dim!r}, but {first[0]!r} has "
+                                     f"{first[1]}")
+
+    # ---- closing ----------------------------------------------------------------------------------------
+    def close(self, complete: bool = True, message: str = "") -> None:
+        """Close the file and record in the root attributes whether the run completed (idempotent)."""
+        if self._closed:
+            return
+        self._closed = True
+        if self._progress is not None:
+            self._progress.close()
+        self._file.close()
+        # Reopen without SWMR to write the final attributes (SWMR forbids attribute writes) and to cut every
+        # series to the committed rows, in case an exception interrupted an append half way.
+        with h5py.File(self.path, "r+", libver="latest") as f:
+            f.attrs["complete"] = bool(complete)
+            f.attrs["status_message"] = str(message)
+            if self._series is not None:
+                for path in self._series:
+                    if f[path].shape[0] != self._n:
+                        f[path].resize(self._n, axis=0)
+
+    def __enter__(self) -> "ResultsWriter":
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> bool:
+        if exc_type is None:
+            self.close(True, "")
+        else:
+            text = str(exc)
+            self.close(False, f"{exc_type.__name__}: {text}" if text else exc_type.__name__)
+        return False
+
+
+@dataclasses.dataclass
+class Results:
+    """The content of a results file as plain numpy arrays (text as str arrays)."""
+
+    path: pathlib.Path
+    time: np.ndarray
+    vehicles: dict[str, np.ndarray]
+    connections: dict[str, np.ndarray]
+    energy: dict[str, np.ndarray]
+    track: dict[str, np.ndarray]
+    groups: dict[str, dict[str, np.ndarray]]
+    group_attrs: dict[str, dict[str, Any]]
+    scenario: dict
+    attrs: dict[str, Any]
+
+    @property
+    def complete(self) -> bool:
+        return bool(self.attrs.get("complete", False))
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, bytes):
+        return value.decode()
+    if isinstance(value, np.ndarray):
+        return np.array([v.decode() if isinstance(v, bytes) else v for v in value]) if value.dtype == object \
+            else value
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def _read(ds: h5py.Dataset, n: int | None) -> np.ndarray:
+    if h5py.check_string_dtype(ds.dtype) is not None:
+        return np.array(ds.asstr()[()].tolist(), dtype=str)
+    return ds[:n] if n is not None else ds[()]
+
+
+def _open_h5(path: pathlib.Path) -> h5py.File:
+    if not path.is_file():
+        raise CosimError(f"results file {str(path)!r} does not exist")
+    try:
+        return h5py.File(path, "r")
+    except OSError as exc:
+        if "already open for write" in str(exc):
+            # A writer died in SWMR mode (or is still writing): SWMR read mode reads its consistent state.
+            return h5py.File(path, "r", swmr=True)
+        raise CosimError(f"results file {str(path)!r} is not a readable HDF5 file ({exc})") from exc
+
+
+def open_results(path) -> Results:
+    """Read a results file back, every series cut to the rows that were safely flushed.
+
+    Raises
+    ------
+    CosimError
+        If the file is missing, not HDF5, or not a longtrain results file.
+    """
+    path = pathlib.Path(path)
+    with _open_h5(path) as f:
+        if _plain(f.attrs.get("format")) != FORMAT:
+            raise CosimError(f"results file {str(path)!r} is not a longtrain results file (its root attribute "
+                             f"'format' is {_plain(f.attrs.get('format'))!r}, expected {FORMAT!r})")
+        if "rows_flushed" not in f or "time" not in f:
+            raise CosimError(f"results file {str(path)!r} was interrupted before its layout was written")
+        n = int(f["rows_flushed"][()])
+        out: dict[str, dict[str, np.ndarray]] = {}
+        group_attrs: dict[str, dict[str, Any]] = {}
+
+        def visit(name: str, obj) -> None:
+            if isinstance(obj, h5py.Group):
+                if obj.attrs:
+                    group_attrs[name] = {k: _plain(v) for k, v in obj.attrs.items()}
+                return
+            group, _, key = name.rpartition("/")
+            if not group or (obj.is_scale and name != "track/s"):
+                return  # root datasets and index scales are written by the writer itself
+            is_series = len(obj.dims[0]) > 0 and obj.dims[0][0].name == "/time"
+            out.setdefault(group, {})[key] = _read(obj, n if is_series else None)
+
+        f.visititems(visit)
+        attrs = {k: _plain(v) for k, v in f.attrs.items() if k != "scenario"}
+        return Results(path=path, time=f["time"][:n], vehicles=out.pop("vehicles", {}),
+                       connections=out.pop("connections", {}), energy=out.pop("energy", {}),
+                       track=out.pop("track", {}), groups=out, group_attrs=group_attrs,
+                       scenario=json.loads(_plain(f.attrs["scenario"])), attrs=attrs)
+
+
+def recover_results(path, out=None) -> pathlib.Path:
+    """Rewrite the file of an interrupted run as a clean file that any HDF5 reader (xarray too) opens.
+
+    Only for a file whose writer is dead. The copy holds the flushed rows, is marked incomplete and its status
+    message says it was recovered. ``out`` defaults to ``path`` (replaced atomically).
+    """
+    res = open_results(path)
+    out = pathlib.Path(out) if out is not None else pathlib.Path(path)
+    tmp = out.with_name(out.name + ".recovering")
+    static: dict[str, dict] = {"vehicles": {}, "connections": {}}
+    series: dict[str, dict] = {"vehicles": {}, "connections": {}, "energy": res.energy, **res.groups}
+    for group in static:
+        for key, value in getattr(res, group).items():
+            is_series = _entry(f"{group}/{key}")[2][:1] == ("time",)
+            (series if is_series else static)[group][key] = value
+    w = ResultsWriter(tmp, scenario=res.scenario, vehicles=static["vehicles"], connections=static["connections"],
+                      track=res.track or None,
+                      attrs={k: v for k, v in res.attrs.items() if k not in _RESERVED_ATTRS},
+                      group_attrs={g: a for g, a in res.group_attrs.items() if g in res.groups})
+    try:
+        if len(res.time):
+            w.append(res.time, **series)
+    finally:
+        w.close(False, f"recovered {len(res.time)} rows after an interruption; last status: "
+                       f"{res.attrs.get('status_message', '')}")
+    os.replace(tmp, out)
+    return out

@@ -1,0 +1,186 @@
+"""The detailed wagon's compiled start of step (wagon_exudyn.wagon.step_start) and Y/Q sliding mean against plain
+Python twins, bit for bit."""
+import collections
+import math
+
+import numpy as np
+import pytest
+
+from ltd_core.resistance import CURVING_N_PER_KG_M, V_REST, davis_coefficients
+from ltd_core.track_interp import interp_linear_np
+from scenarios.loader import load_scenario
+from wagon_exudyn.wagon import forces as wf
+from wagon_exudyn.wagon.indices import SlidingMean
+from wagon_exudyn.wagon.parameters import G
+from wagon_exudyn.wagon.step_start import running_resistance, start_of_step
+from wagon_exudyn.units.base import CouplerLoads
+
+
+def _resistance_py(s, v, davis, m, ds, curvature, gradient):
+    """Eqs. 2-4 of the paper as the LTD core, in plain Python."""
+    kappa = abs(float(interp_linear_np(ds, curvature, np.array([s]))[0]))
+    grad = float(interp_linear_np(ds, gradient, np.array([s]))[0])
+    opposing = davis[0] + davis[1] * abs(v) + davis[2] * v * v + CURVING_N_PER_KG_M * m * kappa
+    return -math.tanh(v / V_REST) * opposing - m * G * grad
+
+
+@pytest.fixture(scope="module")
+def track():
+    tb = load_scenario("benchmark-curved").track.tables()
+    return tb.ds, tb.curvature, tb.gradient
+
+
+def test_running_resistance_is_the_papers_equations_along_the_curved_track(track):
+    ds, curvature, gradient = track
+    m = 80e3
+    davis = np.array(davis_coefficients(m, 4, 1.0), float)
+    rng = np.random.default_rng(5)
+    for s, v in zip(rng.uniform(0.0, ds * (curvature.size - 1), 300), rng.uniform(-25.0, 25.0, 300)):
+        assert running_resistance(s, v, davis, m, CURVING_N_PER_KG_M * m, ds, curvature, gradient) == \
+            _resistance_py(s, v, davis, m, ds, curvature, gradient)
+        # without eq. 3 (the contact gives the curving resistance): the rest as before
+        assert running_resistance(s, v, davis, m, 0.0, ds, curvature, gradient) == \
+            _resistance_py(s, v, davis, m, ds, 0.0 * curvature, gradient)
+    assert running_resistance(100.0, 0.0, davis, m, CURVING_N_PER_KG_M * m, ds, curvature, gradient) == -m * G * float(
+        interp_linear_np(ds, gradient, np.array([100.0]))[0])                         # at rest: the grade only
+
+
+def test_coupler_power_is_the_plain_sum_over_ends_and_components():
+    rng = np.random.default_rng(6)
+    loads = CouplerLoads()
+    for _ in range(50):
+        loads.coef[...] = rng.normal(0.0, 1e5, (2, 3, 2))
+        loads.t0 = rng.uniform(0.0, 10.0)
+        t = loads.t0 + rng.uniform(0.0, 0.01)
+        vel = rng.normal(0.0, 10.0, (2, 2))
+        tau = t - loads.t0
+        ref = 0.0
+        for end in range(2):
+            for comp in range(2):
+                c = loads.coef[end, :, comp]
+                ref += (c[0] + tau * (c[1] + 0.5 * tau * c[2])) * vel[end][comp]
+        assert loads.power(t, vel.tolist()) == ref
+
+
+def test_start_of_step_books_as_the_python_it_replaced(track):
+    """Frame filter, wedge state, dissipation (numpy's sum of the eight wheels), resistance and its work,
+    coupler work: the same numbers as the same operations in Python."""
+    from cosim.simulation import WAGON_MODELS
+    ds, curvature, gradient = track
+    rng = np.random.default_rng(7)
+    n = wf.N_COORD
+    w = WAGON_MODELS["detailed"](2, load_scenario("benchmark-curved"))      # the wagon's own wedge arrays
+    w.initialize(0.0, 600.0, 0.0)
+    ref, fric, wedge_p = w._ref.copy(), w._fric.copy(), w._wedge_p.copy()
+    w.close()
+    m = 90e3
+    davis = np.array(davis_coefficients(m, 4, 1.0), float)
+    diss_col, res_col, off = 3, 10, 8.5
+    for k in range(20):
+        q, qt = rng.normal(0.0, 1e-3, n), rng.normal(0.0, 1e-2, n)
+        frame = np.array([0.1 * k, 1000.0 + k, 12.0, 0.3])
+        wheels = rng.normal(0.0, 1e3, (8, 12))
+        misc = np.zeros(len(wf.MISC))
+        coef = rng.normal(0.0, 1e5, (2, 3, 2))
+        state = rng.normal(0.0, 1e-4, (4, 4))
+        t, t0 = 0.1 * k + 0.01, 0.1 * k
+        f2, st2, misc2 = frame.copy(), state.copy(), misc.copy()
+        s, v, diss, rw, cw = start_of_step(t, q, qt, ref, fric, wedge_p, state, frame, wheels, diss_col, 1e-3,
+                                           True, davis, m, CURVING_N_PER_KG_M * m, ds, curvature, gradient, misc,
+                                           res_col, True, off, t0, coef, 5.0, 6.0, 7.0)
+        # the Python twin
+        wf.wedge_update(q, qt, ref, fric, wedge_p, st2)
+        tau = t - f2[0]
+        s_f, v_f = f2[1] + f2[2] * tau + 0.5 * f2[3] * tau * tau, f2[2] + f2[3] * tau
+        f2[:] = (t, s_f, v_f, 1.0 * q[0] + 2.0 * qt[0])
+        diss2 = 5.0 + 1e-3 * float(wheels[:, diss_col].sum())
+        misc2[res_col] = _resistance_py(s_f + q[0], v_f + qt[0], davis, m, ds, curvature, gradient)
+        rw2 = 6.0 - 1e-3 * misc2[res_col] * (v_f + qt[0])
+        loads = CouplerLoads()
+        loads.coef[...], loads.t0 = coef, t0
+        vel = ((v_f + qt[0], qt[1] + qt[5] * off), (v_f + qt[0], qt[1] - qt[5] * off))
+        cw2 = 7.0 + 1e-3 * loads.power(t, vel)
+        assert (s, v) == (s_f + q[0], v_f + qt[0])
+        assert np.array_equal(frame, f2) and np.array_equal(state, st2) and np.array_equal(misc, misc2)
+        assert (diss, rw, cw) == (diss2, rw2, cw2)
+
+
+class _DequeMean:
+    """The sliding mean as it was written first: a deque of (s, v, segment area) samples."""
+
+    def __init__(self, n, window):
+        self.window, self._pts, self._area, self._s0 = window, collections.deque(), np.zeros(n), None
+        self._peak = np.full(n, -np.inf)
+
+    def push(self, s, v):
+        v = np.asarray(v, float)
+        pts = self._pts
+        if not pts:
+            self._s0 = s
+            pts.append((s, v, np.zeros_like(v)))
+            mean = v.copy()
+        else:
+            s1, v1, _ = pts[-1]
+            seg = 0.5 * (v + v1) * (s - s1)
+            pts.append((s, v, seg))
+            self._area = self._area + seg
+            lo = s - self.window
+            while len(pts) > 2 and pts[1][0] <= lo:
+                self._area = self._area - pts[1][2]
+                pts.popleft()
+            if s - self._s0 <= self.window:
+                length = s - self._s0
+                mean = v.copy() if length <= 0 else self._area / length
+            else:
+                (sa, va, _), (sb, vb, _) = pts[0], pts[1]
+                f = (lo - sa) / (sb - sa)
+                v_lo = va + f * (vb - va)
+                mean = (self._area - 0.5 * (va + v_lo) * (lo - sa)) / self.window
+        self._peak = np.fmax(self._peak, mean)
+        return mean
+
+
+def test_compiled_sliding_mean_is_the_deque_one_bit_for_bit_through_standstills_and_nan():
+    """A run with stops (positions repeated for thousands of samples: the ring doubles several times, its
+    oldest sample anywhere in it), slow creeping and fast running, and a NaN sample: every mean and every
+    peak as the deque's."""
+    rng = np.random.default_rng(8)
+    steps = np.concatenate([rng.uniform(0.005, 0.05, 300), np.zeros(1500), rng.uniform(0, 1e-4, 800),
+                            rng.uniform(0.005, 0.05, 600), np.zeros(5000), rng.uniform(0.01, 0.1, 400)])
+    s = 100.0 + np.cumsum(steps)
+    v = rng.normal(0.3, 0.2, (s.size, 8))
+    v[2900, 3] = np.nan
+    new, old = SlidingMean(8, 2.0, capacity=64), _DequeMean(8, 2.0)
+    for k, (a, b) in enumerate(zip(s, v)):
+        assert np.array_equal(new.push(a, b), old.push(a, b), equal_nan=True), k
+        if k % 997 == 0:
+            assert np.array_equal(new.take_peak(), np.where(np.isfinite(old._peak), old._peak, np.nan),
+                                  equal_nan=True)
+            old._peak = np.full(8, -np.inf)
+    assert new._s.shape[0] >= 4096                      # grown from 64
+
+
+def test_y_q_samples_are_y_over_q_and_zero_on_a_lifted_wheel():
+    wheels = np.zeros((8, 5))
+    wheels[:, 1] = [1e5, 0.0, -3.0, 8e4, 5e4, 5e4, 2e4, 1e3]          # Q
+    wheels[:, 2] = [3e4, 1e4, 1e4, -2e4, 0.0, 5e4, 1e3, 7e2]          # Y
+    sm = SlidingMean(8, 2.0)
+    sm.push_y_q(10.0, wheels, 2, 1)
+    q, y = wheels[:, 1], wheels[:, 2]
+    assert np.array_equal(sm.take_peak(), np.where(q > 0, y / np.where(q > 0, q, 1.0), 0.0))
+
+
+def test_a_restored_sliding_mean_goes_on_as_if_the_pushes_since_its_save_never_were():
+    rng = np.random.default_rng(9)
+    s = 10.0 + np.cumsum(rng.uniform(0.0, 0.05, 400))
+    v = rng.normal(0.3, 0.1, (400, 8))
+    straight, detour = SlidingMean(8, 2.0, capacity=16), SlidingMean(8, 2.0, capacity=16)
+    for k in range(400):
+        if k == 250:
+            saved = detour.get_state()
+            for j in range(60):                        # a discarded attempt: further on, with a spike
+                detour.push(s[k] + 0.01 * j, v[k] + 5.0)
+            detour.set_state(saved)
+        a, b = straight.push(s[k], v[k]), detour.push(s[k], v[k])
+        assert np.array_equal(a, b), k
+    assert np.array_equal(straight.take_peak(), detour.take_peak())

@@ -1,0 +1,142 @@
+"""A rigid stand-in for the detailed wagon: one rigid body of the wagon's mass on a prismatic joint, in Exudyn.
+
+It checks the co-simulation master end to end: with it in place of a 1-d.o.f. vehicle, a mixed run must
+reproduce the all-simplified run. Like the LTD core it moves along the arc coordinate ``s`` (the joint's axis)
+and carries the running resistances of the paper's equations 2-4 itself (a load user function evaluated
+from its own speed and position); only the longitudinal components of the coupler forces act on it, the
+joint takes the rest.
+"""
+from __future__ import annotations
+
+import exudyn as exu
+import numpy as np
+from exudyn.utilities import InertiaCuboid, LoadForceVector, MarkerBodyRigid
+
+import math
+
+from ltd_core.resistance import CURVING_N_PER_KG_M, G, V_REST, davis_coefficients
+from wagon_exudyn.units.solver import quiet_settings, set_coordinates
+from wagon_exudyn.units.base import CarbodyMotion, WagonUnit
+
+
+class RigidWagonStandIn(WagonUnit):
+    """Rigid body on a prismatic joint along the track's arc coordinate.
+
+    Parameters
+    ----------
+    vehicle : ltd_core.consist.VehicleType
+        The wagon it stands in for (mass, axles, length, coupling offset).
+    track : ltd_core.track.Track
+        For the curvature and gradient under it (resistances).
+    resistance_factor : float
+        The paper's Q for this vehicle.
+    step_size : float
+        Solver step [s] (generalized-alpha).
+    """
+
+    def __init__(self, vehicle, track, resistance_factor: float = 1.0, step_size: float = 1e-3):
+        super().__init__()
+        self.vehicle, self.track, self.q = vehicle, track, float(resistance_factor)
+        self.step_size = float(step_size)
+        self._solver = None
+        self._step = 0
+        # eqs. 2-4 as scalar coefficients: the load function runs at every Newton iteration
+        self._davis = tuple(float(c) for c in davis_coefficients(vehicle.mass, vehicle.axles, self.q))
+        tb = track.tables()
+        # Python lists: indexing them from the load function is faster than calling compiled code
+        self._ds, self._curvature, self._gradient = float(tb.ds), tb.curvature.tolist(), tb.gradient.tolist()
+
+    def _build(self, s0: float, v0: float):
+        sc = exu.SystemContainer()
+        mbs = sc.AddSystem()
+        ground = mbs.CreateGround()
+        veh = self.vehicle
+        # The box only gives the body a plausible inertia; the joint leaves it the longitudinal d.o.f. alone.
+        size = [veh.length, 3.0, 3.0]
+        body = mbs.CreateRigidBody(inertia=InertiaCuboid(veh.mass / np.prod(size), size),
+                                   referencePosition=[s0, 0.0, 0.0], initialVelocity=[v0, 0.0, 0.0],
+                                   gravity=[0.0, 0.0, 0.0], nodeType=exu.NodeType.RotationRotationVector)
+        mbs.CreatePrismaticJoint(itemNumbers=[ground, body], position=[s0, 0.0, 0.0], axis=[1.0, 0.0, 0.0],
+                                 useGlobalFrame=True)
+        centre = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
+        mbs.AddLoad(LoadForceVector(markerNumber=centre, loadVector=[0.0, 0.0, 0.0],
+                                    loadVectorUserFunction=self._load))
+        self._node = mbs.GetObject(body)["nodeNumber"]
+        mbs.Assemble()
+        self._sc, self._mbs = sc, mbs
+
+    def _state(self):
+        mbs, nd = self._mbs, self._node
+        s = mbs.GetNodeOutput(nd, exu.OutputVariableType.Position)[0]
+        v = mbs.GetNodeOutput(nd, exu.OutputVariableType.Velocity)[0]
+        return s, v
+
+    def resistance(self, s: float, v: float) -> float:
+        """Running resistance [N] along the track (eqs. 2-4, as the LTD core evaluates them)."""
+        c0, c1, c2 = self._davis
+        av = abs(v)
+        q = s / self._ds                       # linear interpolation on the uniform grid, ends held
+        i = min(max(int(q), 0), len(self._curvature) - 2)
+        w = min(max(q - i, 0.0), 1.0)
+        kappa = abs(self._curvature[i] + w * (self._curvature[i + 1] - self._curvature[i]))
+        grad = self._gradient[i] + w * (self._gradient[i + 1] - self._gradient[i])
+        opposing = c0 + c1 * av + c2 * av * av + CURVING_N_PER_KG_M * self.vehicle.mass * kappa
+        return -math.tanh(v / V_REST) * opposing - self.vehicle.mass * G * grad
+
+    def _load(self, mbs, t, load):
+        s, v = self._state()
+        return [self.loads.longitudinal_sum(t - self._shift) + self.resistance(s, v), 0.0, 0.0]
+
+    def coupling_point_velocities(self):
+        _, v = self._state()
+        return np.array([[v, 0.0], [v, 0.0]])
+
+    @property
+    def coupling_offset(self) -> float:
+        return self.vehicle.coupling_offset
+
+    def _on_step(self, t):
+        t -= self._shift
+        s, v = self._state()
+        self._apply_neighbour_kinematics(t, s, v)
+        self._account_power(t, self.step_size)
+        p = -self.resistance(s, v) * v          # power taken by the resistances (>= 0 when they retard)
+        if self._res_power_prev is not None:
+            self.resistance_work += 0.5 * self.step_size * (self._res_power_prev + p)
+        self._res_power_prev = p
+
+    def initialize(self, t0: float, s0: float, v0: float):
+        self._build(s0, v0)
+        self.coupler_work = 0.0
+        self.resistance_work, self._res_power_prev = 0.0, None
+        self._start_solve(self._mbs, quiet_settings(self.step_size), t0)
+        return self
+
+    def outputs(self) -> dict:
+        s, v = self._state()
+        a = self._mbs.GetNodeOutput(self._node, exu.OutputVariableType.Acceleration)[0]
+        return {"time": self.time, "s": float(s), "v": float(v), "a": float(a), "coupler_work": self.coupler_work,
+                "resistance_work": self.resistance_work, "kinetic": 0.5 * self.vehicle.mass * v * v}
+
+    def motion(self) -> CarbodyMotion:
+        s, v = self._state()
+        a = self._mbs.GetNodeOutput(self._node, exu.OutputVariableType.Acceleration)[0]
+        return self.Motion(self.time, float(s), float(v), float(a))
+
+    def get_state(self):
+        """Coordinates and velocities of the system (generalized-alpha's internal accelerations are not
+        restorable, so a restored run continues to within about 1e-7, not bit for bit)."""
+        sd = self._mbs.systemData
+        return (np.array(sd.GetODE2Coordinates()), np.array(sd.GetODE2Coordinates_t()),
+                np.array(sd.GetAECoordinates()), self.coupler_work,
+                self._step, self.resistance_work, self._res_power_prev, self._links_state(),
+                self.loads.t0, self.loads.coef.copy())
+
+    def set_state(self, saved):
+        q, qt, ae, w, step, rw, rp, links, lt0, lcoef = saved
+        self._set_links_state(links)
+        self.loads.set(lt0, lcoef[0], lcoef[1])
+        set_coordinates(self._mbs, q, qt, ae)
+        self.coupler_work = w
+        self.resistance_work, self._res_power_prev = rw, rp
+        self._rewind(step)
