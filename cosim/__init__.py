@@ -1,8 +1,14 @@
 """cosim: the master algorithm, the mixed train, sweeps, results files and the command line.
 
-``cosim.run(scenario, output=...)`` is the one keyword-argument entry point of a run.
+One keyword-argument entry point per job: :func:`run` (one run, all-simplified or with detailed wagons),
+:func:`sweep` (many runs, e.g. every wagon position), :func:`regress` (a mixed run against the all-simplified
+one); :func:`open_results` reads a results file. :class:`Simulation` glues a scenario, the units and the
+master for scripts that step a run themselves.
 """
 from cosim.errors import CosimError
+from cosim.regression import regress
+from cosim.results.files import Results, open_results
 from cosim.simulation import Simulation, run
+from cosim.sweep import sweep
 
-__all__ = ["CosimError", "Simulation", "run"]
+__all__ = ["CosimError", "Results", "Simulation", "open_results", "regress", "run", "sweep"]

@@ -1,7 +1,36 @@
-"""wagon_exudyn: the detailed freight wagon as an Exudyn multibody model, with wheel-rail contact and safety indices.
+"""wagon_exudyn: the detailed freight wagon as an Exudyn multibody model, its wheel-rail contact and friction wedges.
 
-Wheel-rail contact: ``profiles`` (S1002 and UIC60 generators, SIMPACK/MiniProf files), ``geometry`` (rigid
-contact on the trace line), ``contact`` (``wheelset_contact``, ``ContactTable``), ``hertz``, ``creep`` (Kalker,
-Polach, FASTSIM), ``contact_kernel`` (the compiled force law of the time loop), ``conicity`` (EN 15302) and
-``contact_plots`` (``longtrain contact``).
+Parts (each a subpackage):
+
+- :mod:`wagon_exudyn.wheel_rail`: wheel and rail profiles, contact geometry, Hertz normal contact, creep
+  forces (Kalker, Polach, FASTSIM), the compiled contact force law, equivalent conicity. No Exudyn.
+- :mod:`wagon_exudyn.wedges`: the friction wedges of a three-piece bogie: a detailed model, the equivalent
+  stick-slip element the wagon uses, and their characterisation. No Exudyn.
+- :mod:`wagon_exudyn.wagon`: the 19-body wagon (:class:`DetailedWagon`), its parameters, compiled force law,
+  safety indices (Y/Q, ΔQ/Q, track shift force) and the wagon-alone run.
+- :mod:`wagon_exudyn.units`: what makes an Exudyn model a co-simulation unit (its solve driven per macro-step,
+  the coupler load and motion ports) and the rigid stand-in that checks the coupling.
+
+The names below are imported on first use: ``import wagon_exudyn`` does not load Exudyn.
 """
+from wagon_exudyn.lazy import lazy_exports
+
+_NAMES = {
+    "DetailedWagon": "wagon_exudyn.wagon.model",
+    "WagonParameters": "wagon_exudyn.wagon.parameters",
+    "freight_wagon": "wagon_exudyn.wagon.parameters",
+    "run_wagon": "wagon_exudyn.wagon.run",
+    "RigidWagonStandIn": "wagon_exudyn.units.standin",
+    "Profile": "wagon_exudyn.wheel_rail.profiles",
+    "read_profile": "wagon_exudyn.wheel_rail.profiles",
+    "write_profile": "wagon_exudyn.wheel_rail.profiles",
+    "profile_by_name": "wagon_exudyn.wheel_rail.profiles",
+    "s1002": "wagon_exudyn.wheel_rail.profiles",
+    "uic60": "wagon_exudyn.wheel_rail.profiles",
+    "ContactTable": "wagon_exudyn.wheel_rail.contact",
+    "wheelset_contact": "wagon_exudyn.wheel_rail.contact",
+    "WedgeParameters": "wagon_exudyn.wedges.parameters",
+    "EquivalentWedge": "wagon_exudyn.wedges.equivalent",
+}
+__all__ = sorted(_NAMES)
+__getattr__, __dir__ = lazy_exports(__name__, _NAMES)

@@ -1,0 +1,34 @@
+"""wheel_rail: the wheel-rail contact library (no Exudyn).
+
+- :mod:`.profiles`, :mod:`.profile_formats`: S1002 and UIC60 generators; SIMPACK (.prw/.prr) and MiniProf files.
+- :mod:`.geometry`: rigid contact of a wheelset on its rails along the trace line.
+- :mod:`.contact`: :func:`wheelset_contact` and :class:`ContactTable`, the precomputed contact geometry over
+  lateral displacement that the time loop reads.
+- :mod:`.hertz`: Hertz's normal contact (ellipse semi-axes, stiffness).
+- :mod:`.creep`: creep forces: Kalker's coefficients, Polach's method, FASTSIM.
+- :mod:`.contact_kernel`: the compiled force law of the time loop (table lookup, Hertz, Polach, flange).
+- :mod:`.conicity`: equivalent conicity (EN 15302).
+- :mod:`.contact_cache`: the default table cached on disk; :mod:`.plots`: ``longtrain contact``.
+"""
+from wagon_exudyn.lazy import lazy_exports
+
+_NAMES = {
+    "Profile": "wagon_exudyn.wheel_rail.profiles",
+    "s1002": "wagon_exudyn.wheel_rail.profiles",
+    "uic60": "wagon_exudyn.wheel_rail.profiles",
+    "read_profile": "wagon_exudyn.wheel_rail.profiles",
+    "write_profile": "wagon_exudyn.wheel_rail.profiles",
+    "profile_by_name": "wagon_exudyn.wheel_rail.profiles",
+    "wheelset_contact": "wagon_exudyn.wheel_rail.contact",
+    "ContactTable": "wagon_exudyn.wheel_rail.contact",
+    "equivalent_conicity": "wagon_exudyn.wheel_rail.conicity",
+    "kalker_coefficients": "wagon_exudyn.wheel_rail.creep",
+    "polach": "wagon_exudyn.wheel_rail.creep",
+    "fastsim": "wagon_exudyn.wheel_rail.creep",
+    "hertz_constants": "wagon_exudyn.wheel_rail.hertz",
+    "contact_forces": "wagon_exudyn.wheel_rail.contact_kernel",
+    "default_table": "wagon_exudyn.wheel_rail.contact_cache",
+    "plot_contact_pair": "wagon_exudyn.wheel_rail.plots",
+}
+__all__ = sorted(_NAMES)
+__getattr__, __dir__ = lazy_exports(__name__, _NAMES)

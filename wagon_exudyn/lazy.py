@@ -1,0 +1,25 @@
+"""Package faces that import their modules on first use, so that ``import wagon_exudyn`` stays light and
+loads Exudyn only when an Exudyn-backed name (the detailed wagon, the stand-in) is asked for."""
+from __future__ import annotations
+
+import importlib
+
+
+def lazy_exports(package: str, names: dict[str, str]):
+    """``__getattr__`` and ``__dir__`` for the package ``package`` exporting ``names`` (public name -> module).
+
+    A name is imported from its module when first read (PEP 562), then kept in the package's namespace.
+    """
+    def __getattr__(name: str):
+        try:
+            module = names[name]
+        except KeyError:
+            raise AttributeError(f"module {package!r} has no attribute {name!r}") from None
+        value = getattr(importlib.import_module(module), name)
+        setattr(importlib.import_module(package), name, value)
+        return value
+
+    def __dir__():
+        return sorted(names)
+
+    return __getattr__, __dir__
