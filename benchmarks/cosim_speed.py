@@ -45,7 +45,7 @@ from cosim.simulation import WAGON_MODELS
 from cosim.sweep import sweep
 from ltd_core.train import LTDTrain
 from scenarios.loader import load_scenario
-from wagon_exudyn.units.base import CarbodyMotion
+from wagon_exudyn.units.ports import CarbodyMotion
 
 _recorded = []
 
@@ -95,23 +95,47 @@ class _Clock:
     """A unit without a solver: its carbody runs at constant speed (the master's cost alone)."""
 
     step_size = 1e-3
+    concurrent = False
 
     def check_steps(self, h):
         return round(h / self.step_size)
 
     def initialize(self, t0, s0, v0):
         self.t, self.s, self.v = t0, s0, v0
+        self.out = np.zeros(3)
         return self
 
     def set_coupler_loads(self, front, rear):
-        self.loads = (front, rear)
+        pass
+
+    def bind_coupler_loads(self, buffer):
+        pass
+
+    def bind_motion(self, buffer, acceleration=True):
+        buffer[:] = self.s, self.v, 0.0
+        self.out = buffer
 
     def do_step(self, h):
         self.t += h
         self.s += self.v * h
+        self.out[:2] = self.s, self.v
+
+    start_step = do_step
+
+    def finish_step(self):
+        pass
 
     def motion(self):
         return CarbodyMotion(self.t, self.s, self.v, 0.0)
+
+    def outputs(self):
+        return {**self.motion()._asdict(), "coupler_work": 0.0, "kinetic": 0.0}
+
+    def get_state(self):
+        return (self.t, self.s)
+
+    def set_state(self, saved):
+        self.t, self.s = saved
 
     def close(self):
         pass

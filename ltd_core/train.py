@@ -43,6 +43,25 @@ class Driver:
             raise ModelError(f"driver.remote_delay: {self.remote_delay} s is not allowed; it must be >= 0")
 
 
+@dataclass(eq=False)
+class TrainState:
+    """Everything of an :class:`LTDTrain` that evolves, as :meth:`LTDTrain.get_state` saves it (copies).
+
+    ``vehicles`` and ``connections`` are the integrator's state arrays, rows named by
+    ``ltd_core.integrator.STATE_VEH_ROWS`` (s [m], v [m/s], presc_work [J]) and ``STATE_CON_ROWS`` (the
+    connection laws' hysteresis state: f_el [N], x_prev [m], delta_prev [m], f_prev [N]).
+    """
+
+    step: int                       #: integrator steps since t = 0 (the time is ``step * dt``)
+    vehicles: np.ndarray            #: (3, n vehicles)
+    connections: np.ndarray         #: (4, n connections)
+    energy: np.ndarray              #: (4,) accumulated work terms [J] (integrator ``W_*`` indices)
+    finished: str                   #: why the run ended (the track's end reached), "" while it goes on
+    prescribed: np.ndarray          #: (n,) bool: the vehicles whose motion is prescribed
+    prescribed_motion: np.ndarray   #: (4, n) their s0 [m], v0 [m/s], a0 [m/s^2], j0 [m/s^3] ...
+    prescribed_t0: float            #: ... from this time [s]
+
+
 class LTDTrain:
     """The whole train, all vehicles 1-d.o.f., advanced by the compiled integrator.
 
@@ -373,20 +392,19 @@ class LTDTrain:
                 "interface_work": float(e[kern.W_PRESCRIBED])}
 
     # ---- save / restore ----------------------------------------------------------------------------------
-    def get_state(self):
+    def get_state(self) -> TrainState:
         """A deep copy of everything that evolves: restoring it continues bit for bit."""
-        return (tuple(a.copy() for a in self.state), self.energy_acc.copy(), self.finished,
-                tuple(a.copy() for a in self._presc), self._presc_t0, self.veh.prescribed.copy())
+        return TrainState(self.state.step.item(0), self._sv.copy(), self._sc.copy(), self.energy_acc.copy(),
+                          self.finished, self.veh.prescribed.copy(), self._presc_arr.copy(), self._presc_t0)
 
-    def set_state(self, saved):
-        st, e, fin, presc, t0, mask = saved
-        for dst, src in zip(self.state, st):
-            dst[...] = src
-        self.energy_acc[:] = e
-        self.finished = fin
-        for dst, src in zip(self._presc, presc):
-            dst[:] = src
-        self._presc_t0 = t0
-        self.veh.prescribed[:] = mask
+    def set_state(self, saved: TrainState):
+        self.state.step[0] = saved.step
+        self._sv[...] = saved.vehicles
+        self._sc[...] = saved.connections
+        self.energy_acc[:] = saved.energy
+        self.finished = saved.finished
+        self.veh.prescribed[:] = saved.prescribed
+        self._presc_arr[...] = saved.prescribed_motion
+        self._presc_t0 = saved.prescribed_t0
         self._presc_idx = None                    # the mask is no longer that of the cached index array
         self.outputs_valid = False

@@ -14,17 +14,18 @@ then run in parallel.
 
 Extrapolation of order 0, 1, 2 uses the last one, two or three values at macro-step boundaries. Motion is never
 extrapolated as a held absolute position (order 0 holds the velocity): a held position under a 40 MN/m coupler
-at 20 m/s gives a false force of about k v H / 2 (see DESIGN.md).
+at 20 m/s gives a false force of about k v H / 2.
 
 The work done by the connection forces on each detailed wagon is accounted on both sides (in the LTD core on
 the prescribed vehicle, in the wagon on its coupling points); their difference is the energy the coupling
 created or destroyed, reported as the coupling error of the run.
 
-A macro-step's arithmetic (prescription, the LTD core's steps, interface forces, extrapolation) is one call of
-compiled code, :func:`cosim.master.macro_step.exchange_step`, on arrays this class keeps; the wagon units read
-their coupler loads from rows of the master's load array (``bind_coupler_loads``), so that the Python of a
-macro-step is the units' steps and the reading of their motion. Units without ``bind_coupler_loads`` get
-``set_coupler_loads`` each step.
+The wagon units are driven through the contract of :class:`cosim.unit.WagonUnit` alone. A macro-step's
+arithmetic (prescription, the LTD core's steps, interface forces, extrapolation) is one call of compiled code,
+:func:`cosim.master.macro_step.exchange_step`, on arrays this class keeps; the wagon units read their coupler
+loads from rows of the master's load array (``bind_coupler_loads``) and write their carbody motion into rows of
+its motion array (``bind_motion``), so that the Python of a macro-step is the units' ``start_step`` and
+``finish_step``.
 """
 from __future__ import annotations
 
@@ -32,9 +33,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cosim.master import macro_step as mk
 from cosim.errors import CosimError
-from cosim.master.shared_memory import loads_from_floats
+from cosim.master import macro_step as mk
+from cosim.unit import WagonUnit
 from ltd_core.integrator import OK
 
 ORDERS = ("gauss-seidel", "jacobi")
@@ -44,12 +45,8 @@ DEPTH = 3
 
 @dataclass
 class _Wagon:
-    index: int
-    unit: object
-    start: object = None        # the unit's start_step (units in other processes) or do_step
-    finish: object = None       # the unit's finish_step, or None
-    loads: object = None        # the unit's row of the master's load array
-    bound: bool = False         # the unit reads its loads from that row itself (bind_coupler_loads)
+    index: int                  # the vehicle of the train it is
+    unit: WagonUnit
 
 
 class Master:
@@ -58,8 +55,9 @@ class Master:
     Parameters
     ----------
     train : LTDTrain
-        The whole train; it must not be initialised yet.
-    units : dict[int, WagonUnit]
+        The whole train; it must not be initialised yet. (The compiled macro-step steps it on its packed
+        arrays, so it is an :class:`~ltd_core.train.LTDTrain`, not any :class:`cosim.unit.TrainUnit`.)
+    units : dict[int, cosim.unit.WagonUnit]
         Vehicle index -> wagon unit (not initialised).
     macro_step : float
         H [s], a whole multiple of the LTD step and of every unit's step.
@@ -93,6 +91,9 @@ class Master:
         except ValueError as exc:
             raise CosimError(f"macro_step: {exc}") from None
         for i, u in units.items():
+            if not isinstance(u, WagonUnit):
+                raise CosimError(f"detailed: the unit at vehicle {i}, a {type(u).__name__}, is not allowed; it must "
+                                 "have the methods and attributes of cosim.unit.WagonUnit")
             try:
                 u.check_steps(macro_step)
             except ValueError as exc:
@@ -123,7 +124,6 @@ class Master:
         self._powers = np.array([h, h**2, h**3])
         self._mode = mk.GAUSS_SEIDEL if self.order == "gauss-seidel" else mk.JACOBI
         self._n_steps = tr.steps_for(h)
-        self._unread = []                 # (row, unit) of the units the master asks for their motion
         # Where the units write their end motion (bind_motion). Gauss-Seidel: the row the exchange takes next,
         # without the acceleration its Hermite does not use. Jacobi: rows apart, taken after the step, since its
         # exchange takes the start motion while the units step.
@@ -132,20 +132,13 @@ class Master:
         for k, w in enumerate(self.wagons):
             m = w.unit.motion()
             self._motion_in[k] = (m.s, m.v, m.a)
-            w.start = getattr(w.unit, "start_step", w.unit.do_step)
-            w.finish = getattr(w.unit, "finish_step", None)
-            w.loads = self._loads[k]
-            w.bound = hasattr(w.unit, "bind_coupler_loads")
-            if w.bound:
-                w.unit.bind_coupler_loads(w.loads)
-            if hasattr(w.unit, "bind_motion"):
-                w.unit.bind_motion(self._motion_end[k], acceleration=not gauss_seidel)
-            else:
-                self._unread.append((k, w.unit))
-        self._remote = [w for w in self.wagons if w.finish is not None]
-        self._local = [w for w in self.wagons if w.finish is None]
-        self._unbound = [w for w in self.wagons if not w.bound]
+            w.unit.bind_coupler_loads(self._loads[k])
+            w.unit.bind_motion(self._motion_end[k], acceleration=not gauss_seidel)
         self._units = [w.unit for w in self.wagons]
+        # units in other processes first: they run while the others step here
+        ordered = [u for u in self._units if u.concurrent] + [u for u in self._units if not u.concurrent]
+        self._starts = [u.start_step for u in ordered]
+        self._finishes = [u.finish_step for u in ordered]
         self._packed = None
         # the vehicles' prescription (the mask) and the first step's, extrapolated from the start state
         m = self._motion_in
@@ -164,28 +157,21 @@ class Master:
         return self
 
     def _read_motion(self):
-        """The carbody's (s, v, a) at the step's end into the row the exchange takes next: from the units' bound
-        outputs, and from motion() (the carbody alone, full outputs at output instants only) of the others."""
-        m = self._motion_in
-        if self._motion_end is not m:
-            m[...] = self._motion_end
-        for k, u in self._unread:
-            m[k] = u.motion()[1:]
+        """The carbody's (s, v, a) at the step's end into the row the exchange takes next (Jacobi: from the rows
+        the units wrote; Gauss-Seidel: they wrote there)."""
+        if self._motion_end is not self._motion_in:
+            self._motion_in[...] = self._motion_end
 
     def _start_wagons(self):
         """Start every wagon's step under the loads in the master's array: first those in other processes
         (they run concurrently), then those in this process (they step here meanwhile)."""
         h = self.h
-        for w in self._unbound:
-            w.unit.set_coupler_loads(*loads_from_floats(w.loads.ravel().tolist()))
-        for w in self._remote:
-            w.start(h)
-        for w in self._local:
-            w.start(h)
+        for start in self._starts:
+            start(h)
 
     def _finish_wagons(self):
-        for w in self._remote:
-            w.finish()
+        for finish in self._finishes:
+            finish()
 
     def _exchange(self) -> bool:
         """The compiled part of the macro-step: prescription, LTD steps, interface forces, next loads."""

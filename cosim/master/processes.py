@@ -5,13 +5,13 @@
 run in N processes, one per core of an N-core machine, and the main process computes instead of waiting.
 
 Exudyn holds the GIL while it solves, so threads cannot run two wagons at once; processes can. A
-:class:`ProcessUnit` has the interface of a :class:`wagon_exudyn.units.base.WagonUnit` and forwards every call over a
-pipe to the real unit in a child process. :meth:`ProcessUnit.start_step` sends the step and returns at once,
-:meth:`ProcessUnit.finish_step` waits for it, which lets the master overlap the units. Per macro-step only
-the load polynomials (12 floats) go one way and the carbody's motion
-(:meth:`~wagon_exudyn.units.base.WagonUnit.motion`) the other: in shared memory (:mod:`cosim.master.shared_memory`) for a forked
-process, since a pipe round trip between the two CPUs of reference/FACTS.md costs about 145 us, as much as the
-wagon's macro-step; over the pipe for a spawned one. Every other call, an error and the end of the process go
+:class:`ProcessUnit` is a :class:`cosim.unit.WagonUnit` that forwards every call over a pipe to the real unit
+in a child process; it is :attr:`~ProcessUnit.concurrent`: :meth:`ProcessUnit.start_step` sends the step and
+returns at once, :meth:`ProcessUnit.finish_step` waits for it, which lets the master overlap the units. Per
+macro-step only the load polynomials (12 floats) go one way and the carbody's motion
+(:meth:`cosim.unit.WagonUnit.motion`) the other: in shared memory (:mod:`cosim.master.shared_memory`) for a
+forked process, since a pipe round trip between the two CPUs of a virtual machine costs about 145 us, as much
+as the wagon's macro-step; over the pipe for a spawned one. Every other call, an error and the end of the process go
 over the pipe; the full outputs are fetched when asked for (at output instants).
 
 Start-up overlaps too: the constructor starts the child and returns, :meth:`ProcessUnit.initialize` sends its
@@ -27,10 +27,9 @@ import traceback
 
 import numpy as np
 
-from cosim.master import shared_memory as exchange
 from cosim.errors import CosimError
-from wagon_exudyn.units.base import CarbodyMotion, check_motion_buffer
-
+from cosim.master import shared_memory as exchange
+from wagon_exudyn.units.ports import CarbodyMotion, check_motion_buffer
 
 #: Longest wait [s] for a wagon process's answer to any call before it is taken as stuck and stopped. A wagon
 #: answers a step in milliseconds and builds its model in seconds (a spawned process also imports and loads
@@ -60,20 +59,16 @@ def _serve(conn, factory, index, scenario_data, parent_end=None, channel=None):
         return
     requested = channel.requested if channel is not None else _never
     wait = exchange.Waiter()
-    # steps posted in shared memory bring their loads as 12 floats: into the unit's bound input, if it has one
+    # steps posted in shared memory bring their loads as 12 floats: into the unit's bound input
     inputs = np.zeros((2, 3, 2))
-    bound = channel is not None and hasattr(unit, "bind_coupler_loads")
-    if bound:
+    if channel is not None:
         unit.bind_coupler_loads(inputs)
     flat = inputs.reshape(-1)
     while True:
         if wait(requested, conn):
             h, loads = channel.request()
             try:
-                if bound:
-                    flat[:] = loads
-                else:
-                    unit.set_coupler_loads(*exchange.loads_from_floats(loads))
+                flat[:] = loads
                 unit.do_step(h)
                 channel.answer(unit.motion())
             except BaseException as exc:
@@ -135,7 +130,7 @@ class ProcessUnit:
 
     Parameters
     ----------
-    factory : callable(index, scenario) -> WagonUnit
+    factory : callable(index, scenario) -> cosim.unit.WagonUnit
         A module-level function (it is pickled to a spawned child).
     index : int
         Vehicle index of the wagon.
@@ -146,6 +141,9 @@ class ProcessUnit:
         time is stopped and the call raises :class:`cosim.errors.CosimError` (a stuck wagon must not hang the
         run, or a sweep's worker, for ever).
     """
+
+    #: steps in its own process (see :class:`cosim.unit.WagonUnit`)
+    concurrent = True
 
     def __init__(self, factory, index, scenario, timeout: float | None = None):
         self.timeout = ANSWER_TIMEOUT_S if timeout is None else float(timeout)
@@ -239,7 +237,7 @@ class ProcessUnit:
         self._post(method, *args)
         return self._drain()
 
-    # ---- WagonUnit ---------------------------------------------------------------------------------------
+    # ---- cosim.unit.WagonUnit ----------------------------------------------------------------------------
     @property
     def step_size(self) -> float:
         if self._step_size is None:
@@ -331,9 +329,11 @@ class ProcessUnit:
         return self._call("take_y_q_2m_peak")
 
     def get_state(self):
+        """The unit's own state (its dataclass), from the child as it is: give it back to this proxy only."""
         return self._call("get_state")
 
     def set_state(self, saved):
+        """Restore in the child a state :meth:`get_state` returned."""
         self._call("set_state", saved)
         self._motion = self._outputs = None
 

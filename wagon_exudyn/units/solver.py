@@ -1,7 +1,7 @@
 """Step an Exudyn system in macro-steps from inside one continuous solve.
 
 Restarting ``SolveDynamic`` per macro-step, or stepping a persistent solver with ``SolveSteps``, rebuilds the
-Jacobian and its factorisation on every call (about 1 ms for a wagon; see reference/FACTS.md). Instead,
+Jacobian and its factorisation on every call (about 1 ms for a wagon). Instead,
 :class:`CoroutineSolver` runs a single ``exu.SolveDynamic`` over the whole simulation and hands control back
 to the caller from the solver's pre-step user function whenever the solver reaches a macro-step boundary. The
 solver keeps its Jacobian and its generalized-alpha history across macro-steps, so stepping in macro-steps
@@ -156,11 +156,11 @@ def quiet_settings(step_size: float) -> "exu.SimulationSettings":
     ss.show.computationTime = False
     ss.show.statistics = False
     ss.timeIntegration.stepInformation = 0
-    ss.parallel.numberOfThreads = 1                          # more threads broke a wagon run (FACTS.md)
+    ss.parallel.numberOfThreads = 1                          # more threads broke a wagon run
     ss.timeIntegration.automaticStepSize = False             # fixed steps: boundaries fall on steps
     ss.timeIntegration.endTime = _horizon(step_size)
     ss.timeIntegration.numberOfSteps = int(round(_horizon(step_size) / step_size))
-    ss.timeIntegration.newton.relativeTolerance = 1e-6      # 1e-8 fails with friction elements (FACTS.md)
+    ss.timeIntegration.newton.relativeTolerance = 1e-6      # 1e-8 fails with friction elements
     return ss
 
 

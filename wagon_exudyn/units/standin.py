@@ -8,18 +8,41 @@ joint takes the rest.
 """
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
+
 import exudyn as exu
 import numpy as np
 from exudyn.utilities import InertiaCuboid, LoadForceVector, MarkerBodyRigid
 
-import math
-
 from ltd_core.resistance import CURVING_N_PER_KG_M, G, V_REST, davis_coefficients
+from wagon_exudyn.units.base import ExudynUnit
+from wagon_exudyn.units.links import LinksState
+from wagon_exudyn.units.ports import CarbodyMotion
 from wagon_exudyn.units.solver import quiet_settings, set_coordinates
-from wagon_exudyn.units.base import CarbodyMotion, WagonUnit
 
 
-class RigidWagonStandIn(WagonUnit):
+@dataclass(eq=False)
+class StandInState:
+    """Everything of a :class:`RigidWagonStandIn` that evolves, as its ``get_state`` saves it.
+
+    Generalized-alpha's internal (algorithmic) accelerations are not restorable, so a restored run continues
+    to within about 1e-7, not bit for bit.
+    """
+
+    step: int                       #: solver steps since t = 0 (the unit's time is ``step * step_size``)
+    q: np.ndarray                   #: the system's coordinates (ODE2) [m, rad]
+    qt: np.ndarray                  #: their rates [m/s, rad/s]
+    ae: np.ndarray                  #: algebraic coordinates (the joint's Lagrange multipliers) [N, N m]
+    coupler_work: float             #: work [J] done by the coupler forces since initialize
+    loads_t0: float                 #: start [s] of the coupler load polynomials in force
+    loads_coef: np.ndarray          #: the polynomials (2, 3, 2) [N, N/s, N/s^2] (form of CouplerLoads)
+    links: LinksState | None        #: the kinematic input's state, None if not connected
+    resistance_work: float          #: work [J] taken by the running resistances since initialize
+    resistance_power: float | None  #: their power [W] at the last step's start (trapezoidal booking), None at first
+
+
+class RigidWagonStandIn(ExudynUnit):
     """Rigid body on a prismatic joint along the track's arc coordinate.
 
     Parameters
@@ -121,22 +144,18 @@ class RigidWagonStandIn(WagonUnit):
     def motion(self) -> CarbodyMotion:
         s, v = self._state()
         a = self._mbs.GetNodeOutput(self._node, exu.OutputVariableType.Acceleration)[0]
-        return self.Motion(self.time, float(s), float(v), float(a))
+        return CarbodyMotion(self.time, float(s), float(v), float(a))
 
-    def get_state(self):
-        """Coordinates and velocities of the system (generalized-alpha's internal accelerations are not
-        restorable, so a restored run continues to within about 1e-7, not bit for bit)."""
+    def get_state(self) -> StandInState:
         sd = self._mbs.systemData
-        return (np.array(sd.GetODE2Coordinates()), np.array(sd.GetODE2Coordinates_t()),
-                np.array(sd.GetAECoordinates()), self.coupler_work,
-                self._step, self.resistance_work, self._res_power_prev, self._links_state(),
-                self.loads.t0, self.loads.coef.copy())
+        return StandInState(self._step, np.array(sd.GetODE2Coordinates()), np.array(sd.GetODE2Coordinates_t()),
+                            np.array(sd.GetAECoordinates()), self.coupler_work, self.loads.t0,
+                            self.loads.coef.copy(), self._links_state(), self.resistance_work, self._res_power_prev)
 
-    def set_state(self, saved):
-        q, qt, ae, w, step, rw, rp, links, lt0, lcoef = saved
-        self._set_links_state(links)
-        self.loads.set(lt0, lcoef[0], lcoef[1])
-        set_coordinates(self._mbs, q, qt, ae)
-        self.coupler_work = w
-        self.resistance_work, self._res_power_prev = rw, rp
-        self._rewind(step)
+    def set_state(self, saved: StandInState):
+        self._set_links_state(saved.links)
+        self.loads.set(saved.loads_t0, saved.loads_coef[0], saved.loads_coef[1])
+        set_coordinates(self._mbs, saved.q, saved.qt, saved.ae)
+        self.coupler_work = saved.coupler_work
+        self.resistance_work, self._res_power_prev = saved.resistance_work, saved.resistance_power
+        self._rewind(saved.step)

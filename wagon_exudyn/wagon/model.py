@@ -46,7 +46,8 @@ from wagon_exudyn.wagon.indices import SlidingMean
 from wagon_exudyn.wagon.parameters import G, WEDGE_LAWS, WagonParameters, freight_wagon
 from wagon_exudyn.wagon.step_start import running_resistance, start_of_step
 from wagon_exudyn.units.solver import quiet_settings, set_coordinates
-from wagon_exudyn.units.base import CarbodyMotion, WagonUnit
+from wagon_exudyn.units.base import ExudynUnit
+from wagon_exudyn.units.ports import CarbodyMotion
 from wagon_exudyn.wedges.equivalent import EquivalentWedge
 
 #: Wheel labels in output order: axle 1 right, axle 1 left, ... (DESIGN.md).
@@ -70,7 +71,7 @@ def _diag6(t, r, beta=0.0):
     return k, beta * k
 
 
-class DetailedWagon(WagonUnit):
+class DetailedWagon(ExudynUnit):
     """The detailed wagon on a track.
 
     Parameters

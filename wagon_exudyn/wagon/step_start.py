@@ -25,7 +25,7 @@ from numba import njit
 from ltd_core.resistance import V_REST
 from ltd_core.track_interp import interp_linear
 from wagon_exudyn.wagon.parameters import G
-from wagon_exudyn.units.base import coupler_power
+from wagon_exudyn.units.ports import coupler_power
 from wagon_exudyn.wagon.forces import wedge_update
 
 

@@ -89,6 +89,31 @@ def test_bad_master_options_are_refused():
             cosim.Simulation("benchmark-straight", detailed=[2], wagon="standin", **kwargs)
 
 
+class _WithoutFinish:
+    """A wagon unit lacking one part of the contract (finish_step)."""
+
+    def __init__(self, unit):
+        self._unit = unit
+
+    def __getattr__(self, name):
+        if name == "finish_step":
+            raise AttributeError(name)
+        return getattr(self._unit, name)
+
+
+def _standin_without_finish(index, scenario):
+    from cosim.simulation import WAGON_MODELS
+    return _WithoutFinish(WAGON_MODELS["standin"](index, scenario))
+
+
+def test_a_unit_outside_the_contract_is_refused():
+    """The master names the vehicle, the unit's type and the contract it misses; a conforming unit passes."""
+    with pytest.raises(CosimError, match=r"the unit at vehicle 2, a _WithoutFinish, is not allowed; it must have "
+                                         r"the methods and attributes of cosim\.unit\.WagonUnit"):
+        cosim.Simulation("benchmark-straight", detailed=[2], wagon=_standin_without_finish)
+    assert cosim.Simulation("benchmark-straight", detailed=[2], wagon="standin").master is not None
+
+
 def test_detailed_wagons_next_to_each_other_and_last():
     """Two detailed wagons coupled to each other (2, 3) and the last vehicle: the run goes and they move."""
     res = cosim.run("benchmark-curved", t_end=20.0, detailed="2:4,51", wagon="standin", macro_step=0.002)

@@ -5,9 +5,9 @@ import pytest
 import cosim
 import cosim.master.master as master_module
 from cosim.master import macro_step as mk
-from tests.cosim.master import master_reference as ref
 from ltd_core.train import LTDTrain
 from scenarios.loader import load_scenario
+from tests.cosim.master import master_reference as ref
 
 
 @pytest.fixture(scope="module")
@@ -97,37 +97,6 @@ def test_mixed_run_with_the_python_twin_is_the_same_run(monkeypatch, order, extr
         assert np.array_equal(compiled.groups["cosim"][key], python.groups["cosim"][key])
     assert np.array_equal(compiled.groups["detailed/vehicle_26"]["carbody_position"],
                           python.groups["detailed/vehicle_26"]["carbody_position"])
-
-
-class _WithoutPorts:
-    """A unit seen without its input and output ports: the master then calls set_coupler_loads and motion()
-    every macro-step."""
-
-    def __init__(self, unit):
-        self._unit = unit
-
-    def __getattr__(self, name):
-        if name in ("bind_coupler_loads", "bind_motion"):
-            raise AttributeError(name)
-        return getattr(self._unit, name)
-
-
-def _standin_without_ports(index, scenario):
-    from cosim.simulation import WAGON_MODELS
-    return _WithoutPorts(WAGON_MODELS["standin"](index, scenario))
-
-
-@pytest.mark.parametrize("order", ["gauss-seidel", "jacobi"])
-def test_bound_ports_give_the_run_of_set_coupler_loads_and_motion(order):
-    """Loads through the bound input buffers and motion through the bound outputs: the same run, bit for bit,
-    as with set_coupler_loads and motion() called every macro-step."""
-    kw = dict(t_end=3.0, detailed=[2, 26], macro_step=2e-3, order=order, extrapolation=2)
-    bound = cosim.run("benchmark-curved", wagon="standin", **kw)
-    plain = cosim.run("benchmark-curved", wagon=_standin_without_ports, **kw)
-    assert np.abs(bound.connections["force"]).max() > 1e4
-    assert np.array_equal(bound.connections["force"], plain.connections["force"])
-    assert np.array_equal(bound.groups["detailed/vehicle_2"]["carbody_position"],
-                          plain.groups["detailed/vehicle_2"]["carbody_position"])
 
 
 def test_compiled_entry_is_the_kernel_without_dispatch():

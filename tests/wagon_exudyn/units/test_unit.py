@@ -1,11 +1,12 @@
-"""The WagonUnit interface shared by the detailed wagon and its rigid stand-in: coupler loads and motion."""
+"""The ports shared by the detailed wagon and its rigid stand-in (wagon_exudyn.units.base.ExudynUnit): coupler
+loads and motion."""
 import numpy as np
 import pytest
 
 from ltd_core.errors import ModelError
 from scenarios.loader import load_scenario
+from wagon_exudyn.units.ports import CouplerLoads
 from wagon_exudyn.units.standin import RigidWagonStandIn
-from wagon_exudyn.units.base import CouplerLoads
 
 
 def test_coupler_loads_polynomials_and_sums():
@@ -47,8 +48,8 @@ def test_standin_motion_is_its_outputs():
 
 
 def test_detailed_wagon_motion_is_its_outputs():
-    from wagon_exudyn.wheel_rail.contact_cache import default_table
     from wagon_exudyn.wagon.model import DetailedWagon
+    from wagon_exudyn.wheel_rail.contact_cache import default_table
     sc = load_scenario("benchmark-curved")
     w = DetailedWagon(sc.track, contact_table=default_table(), step_size=sc.dt)
     w.initialize(0.0, 3000.0, 5.0)
@@ -134,8 +135,8 @@ def test_bind_motion_refuses_other_buffers(buffer):
 def test_detailed_wagon_motion_read_between_steps_changes_nothing():
     """motion() at every macro-step boundary (the state it reads is reused by the next step) leaves the run
     bit for bit as without; after set_state it reads the restored state; a bound output gets motion()'s."""
-    from wagon_exudyn.wheel_rail.contact_cache import default_table
     from wagon_exudyn.wagon.model import DetailedWagon
+    from wagon_exudyn.wheel_rail.contact_cache import default_table
     sc = load_scenario("benchmark-curved")
     wagons = [DetailedWagon(sc.track, contact_table=default_table(), step_size=sc.dt) for _ in range(2)]
     try:
@@ -148,7 +149,7 @@ def test_detailed_wagon_motion_read_between_steps_changes_nothing():
                 w.do_step(2e-3)
                 if j == 0:
                     seen.append(w.motion())
-        q = [w.get_state()[0] for w in wagons]
+        q = [np.array(w._mbs.systemData.GetODE2Coordinates()) for w in wagons]
         assert np.array_equal(q[0], q[1])
         assert wagons[0].motion() == wagons[1].motion() == seen[-1]
         saved = wagons[0].get_state()

@@ -13,7 +13,7 @@ from wagon_exudyn.wagon import forces as wf
 from wagon_exudyn.wagon.indices import SlidingMean
 from wagon_exudyn.wagon.parameters import G
 from wagon_exudyn.wagon.step_start import running_resistance, start_of_step
-from wagon_exudyn.units.base import CouplerLoads
+from wagon_exudyn.units.ports import CouplerLoads
 
 
 def _resistance_py(s, v, davis, m, ds, curvature, gradient):
