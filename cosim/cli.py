@@ -81,14 +81,14 @@ def _plot(args):
 
 def write_wagon_run(path, sc, run, **attrs):
     """Write a detailed-wagon-alone run (:class:`wagon_exudyn.wagon.run.WagonRun`) as a results file: one
-    vehicle, no connections, its wheel forces and indices in ``detailed/vehicle_0``."""
+    vehicle, no connections, its carbody motion, wheel forces and indices in ``detailed/vehicle_0`` under
+    the names of a train run's detailed wagons (:mod:`cosim.results.datasets`)."""
     import numpy as np
-    from cosim.results.files import ResultsWriter, register_dataset
-    register_dataset("detailed/vehicle_*/position", "m", "carbody position along the track", ("time",))
+    from cosim.results import ResultsWriter
+    from wagon_exudyn.wagon.parameters import WagonParameters
     n = len(run.time)
     p = run.parameters
-    mass = p["carbody_mass"] + 2 * p["bolster_mass"] + 4 * p["side_frame_mass"] + 4 * p["wheelset_mass"] \
-        + 8 * p["axle_box_mass"]
+    mass = WagonParameters.from_dict(p).total_mass
     z = np.zeros((n, 1))
     group = "detailed/vehicle_0"
     with ResultsWriter(path, scenario={"name": sc.name, "detailed_wagon_alone": True, **attrs},
@@ -108,7 +108,8 @@ def write_wagon_run(path, sc, run, **attrs):
                              "resistance_work": np.zeros(n), "dissipated": np.zeros(n)},
                      **{group: {"wheel_Q": sr["wheel_Q"], "wheel_Y": sr["wheel_Y"], "Y_Q": sr["Y_Q"],
                                 "dQ_Q": sr["dQ_Q"], "track_shift_force": sr["track_shift_force"],
-                                "Y_Q_2m": run.Y_Q_2m, "position": sr["s"]}})
+                                "Y_Q_2m": run.Y_Q_2m, "carbody_position": sr["s"],
+                                "carbody_velocity": sr["v"]}})
         if run.error:
             w.close(complete=False, message=run.error)
 
@@ -144,12 +145,13 @@ def _wagon(args):
 
 
 def _driver(args):
+    from ltd_core.constants import KMH
     from ltd_core.driver import derive_schedule
     from scenarios.schedule_text import format_schedule, write_schedule
     sc = _load(args)
     sched = derive_schedule(sc.consist, sc.track, front_position=sc.front_position,
                             remote_delay=sc.driver.remote_delay, remote_locomotives=sc.driver.remote_locomotives,
-                            dt=sc.dt, t_end=sc.t_end, margin=args.margin_kmh / 3.6,
+                            dt=sc.dt, t_end=sc.t_end, margin=args.margin_kmh / KMH,
                             decel=args.decel, handle_interval=args.handle_interval_s)
     if args.write:
         write_schedule(args.write, sched)

@@ -13,7 +13,7 @@ import pathlib
 import numpy as np
 
 from cosim.errors import CosimError
-from cosim.results.files import open_results
+from cosim.results import open_results
 
 FIELDS = ("connection", "label", "max_abs_diff_kN", "rms_diff_kN", "max_diff_over_peak", "t_max_diff_s",
           "on_transition")

@@ -15,7 +15,7 @@ import numpy as np
 
 from cosim.errors import CosimError
 from cosim.master.master import ORDERS, Master
-from cosim.results.files import Results, ResultsWriter, register_dataset
+from cosim.results import Results, ResultsWriter
 from ltd_core.errors import InstabilityError
 from ltd_core.train import LTDTrain
 from scenarios.loader import Scenario, load_scenario
@@ -24,11 +24,6 @@ from scenarios.loader import Scenario, load_scenario
 BATCH_ROWS = 200
 #: Sampling step of the track profile stored with the results [m].
 TRACK_SAMPLE_STEP = 10.0
-
-register_dataset("detailed/vehicle_*/carbody_position", "m", "position of the carbody centre along the track",
-                 ("time",))
-register_dataset("detailed/vehicle_*/carbody_velocity", "m/s", "carbody speed along the track", ("time",))
-
 
 def _standin(index, scenario):
     from wagon_exudyn.units.standin import RigidWagonStandIn
@@ -233,7 +228,7 @@ class Simulation:
                 "macro_step": np.array([self.master.h]), "iterations": np.array([float(self.master.iterations_done)]),
                 "interface_work_ltd": np.array([[ie["ltd"][k] for k in keys]]),
                 "interface_work_detailed": np.array([[ie["wagon"][k] for k in keys]]),
-                "interface_energy_error": np.array([[ie["ltd"][k] - ie["wagon"][k] for k in keys]])}
+                "interface_energy_error": np.array([[ie["error"][k] for k in keys]])}
         return {"time": np.array([o["time"]]),
                 "vehicles": {"position": o["position"], "velocity": o["velocity"],
                              "traction_force": o["traction_force"], "resistance_force": o["resistance_force"]},
@@ -246,13 +241,13 @@ class Simulation:
         Parameters
         ----------
         output : path or None
-            HDF5 results file to write (the layout of DESIGN.md); None keeps the results in memory only.
+            HDF5 results file to write (the layout of :mod:`cosim.results.datasets`); None keeps the results in memory only.
         progress : bool
             Show a progress bar over simulated time.
 
         Returns
         -------
-        cosim.results.files.Results
+        cosim.results.Results
             Every output instant as numpy arrays (the same content as the file).
 
         Raises

@@ -22,7 +22,7 @@ import traceback
 import numpy as np
 
 from cosim.errors import CosimError
-from cosim.results.files import open_results
+from cosim.results import open_results
 from cosim.simulation import parse_index_part
 from scenarios.loader import Scenario, load_scenario, scenario_from_dict
 

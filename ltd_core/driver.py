@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ltd_core.constants import KMH
 from ltd_core.errors import ModelError
 from ltd_core.traction import N_NOTCHES, NotchSchedule
 from ltd_core.train import Driver, LTDTrain
@@ -40,8 +41,8 @@ def target_speed(track, s_front, s_tail, margin, decel, profile=None, reaction=0
 
 
 def derive_schedule(consist, track, *, front_position=None, remote_delay=3.0, remote_locomotives=None,
-                    dt=1e-3, t_end=7200.0, margin=3.0 / 3.6, decel=0.05, profile=None,
-                    handle_interval=4.0, changeover_hold=10.0, response_time=60.0, band=1.0 / 3.6,
+                    dt=1e-3, t_end=7200.0, margin=3.0 / KMH, decel=0.05, profile=None,
+                    handle_interval=4.0, changeover_hold=10.0, response_time=60.0, band=1.0 / KMH,
                     reaction_time=60.0) -> NotchSchedule:
     """Drive the train along the track and return the notch schedule that did it.
 

@@ -9,7 +9,9 @@ Vehicles marked ``prescribed`` are not integrated: their motion over the call is
 ``s0 + v0 tau + a0 tau^2 / 2`` (the co-simulation master's extrapolation of a detailed wagon), and the connection
 forces acting on them are read back, averaged over the call.
 
-:mod:`tests.ltd_core.integrator_numpy` implements the same equations in plain numpy as the test oracle.
+:mod:`tests.ltd_core.integrator_numpy` implements the same equations in plain numpy as the test oracle. The
+running resistances are :func:`ltd_core.resistance.resistance_force`, inlined, on the coefficients of
+``VehicleArrays`` (c0, c1, c2, curving_coef, gravity_coef; :class:`ltd_core.train.LTDTrain` makes them).
 
 Work terms are accumulated so that kinetic energy closes exactly against them: a force F acting over a step
 does the work ``F dt (v_old + v_new) / 2``. The work done on the connections is ``F (delta_new - delta_old)``.
@@ -21,10 +23,8 @@ from collections import namedtuple
 
 from numba import njit
 
+from ltd_core.resistance import resistance_force
 from ltd_core.track_interp import point_and_tangent
-
-#: Tanh width of the resistances around standstill [m/s]; see ltd_core.resistance.V_REST.
-from ltd_core.resistance import V_REST
 
 VehicleArrays = namedtuple("VehicleArrays", "mass inv_mass half_bogie offset c0 c1 c2 curving_coef gravity_coef prescribed")
 ConnectionArrays = namedtuple("ConnectionArrays", "nominal half_slack damping k_locked law tab_n tab_x tab_lo tab_up tab_dlo tab_dup")
@@ -301,8 +301,9 @@ def advance(dt, n_steps, veh, con, loc, trk, st, w, presc_t0, presc_s0, presc_v0
         tau = (step + 1) * dt - presc_t0
         for i in range(n):
             vo = v[i]
-            # running resistances (eqs. 2-4), in the same pass as the update
-            # one grid cell for both profiles (uniform grid, end values held, as interp_linear)
+            # running resistances (eqs. 2-4), in the same pass as the update. Curvature and gradient by the
+            # operations of track_interp.interp_linear, but from one grid cell for both profiles and under
+            # this kernel's 'contract' (interp_linear's own compilation does not fuse: other rounding)
             q = s[i] * inv_ds
             ic = int(q)
             if ic > last_cell:
@@ -310,13 +311,9 @@ def advance(dt, n_steps, veh, con, loc, trk, st, w, presc_t0, presc_s0, presc_v0
             elif ic < 0:
                 ic = 0
             wq = min(max(q - ic, 0.0), 1.0)
-            kap = abs(curvature[ic] + wq * (curvature[ic + 1] - curvature[ic]))
+            kap = curvature[ic] + wq * (curvature[ic + 1] - curvature[ic])
             grad = gradient[ic] + wq * (gradient[ic + 1] - gradient[ic])
-            av = abs(vo)
-            opp = c0[i] + c1[i] * av + c2[i] * av * av + curving_coef[i] * kap
-            # tanh(20) is 1 to the last bit: skip the transcendental at running speeds
-            sgn = math.tanh(vo / V_REST) if av < 20.0 * V_REST else (1.0 if vo > 0 else -1.0)
-            fres[i] = -sgn * opp - gravity_coef[i] * grad
+            fres[i] = resistance_force(vo, kap, grad, c0[i], c1[i], c2[i], curving_coef[i], gravity_coef[i])
             if prescribed[i]:
                 vn = presc_v0[i] + presc_a0[i] * tau + 0.5 * presc_j0[i] * tau * tau
                 s[i] = presc_s0[i] + tau * (presc_v0[i] + tau * (0.5 * presc_a0[i] + tau * presc_j0[i] / 6.0))
@@ -384,7 +381,8 @@ def advance_packed(dt, n_steps, presc_t0, force_limit, vf, prescribed, cf, law, 
     j0).
 
     The named tuples are rebuilt inside compiled code, and :func:`advance` runs on them unchanged: the same
-    arithmetic, bit for bit, for a call overhead of about 2 us instead of 15 us.
+    arithmetic, bit for bit, for a call overhead of about 2 us (handing numba the named tuples themselves costs
+    about 15 us).
     """
     veh, con, loc, trk = model_tuples(vf, prescribed, cf, law, tab_n, tabs, l_index, l_delay, l_type, traj_n,
                                       traj_t, traj_level, trac_dv, trac_force, planar, ds, x, y, tx, ty, curvature,

@@ -14,9 +14,10 @@ import numpy as np
 
 from ltd_core import integrator as kern
 from ltd_core.consist import Consist
+from ltd_core.constants import G
 from ltd_core.connection_laws import stored_energy
 from ltd_core.errors import InstabilityError, ModelError
-from ltd_core.resistance import CURVING_N_PER_KG_M, G, davis_coefficients
+from ltd_core.resistance import CURVING_N_PER_KG_M, davis_coefficients
 from ltd_core.traction import NotchSchedule
 
 

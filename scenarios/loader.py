@@ -16,6 +16,7 @@ from pathlib import Path
 
 from ltd_core.connection_laws import ConnectionType, FrictionDraftGear, LinearSpring, PiecewiseLinearSpring
 from ltd_core.consist import Consist, VehicleType
+from ltd_core.constants import KMH, TONNE
 from ltd_core.errors import ModelError
 from ltd_core.resistance import CURVING_RESISTANCE_SOURCES
 from ltd_core.track import Section, Track, mirror_sections
@@ -24,7 +25,6 @@ from ltd_core.train import Driver
 from scenarios.schema import ScenarioError, Table
 
 DATA_DIR = Path(__file__).parent / "data"
-KMH = 3.6
 
 
 def list_scenarios() -> list[tuple[str, str]]:
@@ -270,7 +270,7 @@ def scenario_from_dict(data: dict) -> Scenario:
     for k, v in root.table("vehicle_types").items():
         tr = v.string("traction", "none", allowed=set(tractions) | {"none"})
         vtypes[k] = _model(v.path, lambda: VehicleType(
-            name=k, mass=v.number("mass_t", min=0, min_open=True) * 1000.0, axles=v.number("axles", integer=True, min=1),
+            name=k, mass=v.number("mass_t", min=0, min_open=True) * TONNE, axles=v.number("axles", integer=True, min=1),
             length=v.number("length_m", min=0, min_open=True), bogie_centres=v.number("bogie_centres_m", min=0, min_open=True),
             coupling_offset=v.number("coupling_offset_m", min=0, min_open=True),
             traction=None if tr == "none" else tractions[tr]))

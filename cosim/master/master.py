@@ -257,7 +257,9 @@ class Master:
 
     # ---- results -----------------------------------------------------------------------------------------
     def interface_energy(self) -> dict:
-        """Work [J] of the connection forces on each detailed wagon, seen by the LTD core and by the wagon."""
+        """Work [J] of the connection forces on each detailed wagon, seen by the LTD core (``"ltd"``) and by the
+        wagon (``"wagon"``), and the coupling energy error ``"error"`` = wagon minus LTD work: the energy the
+        coupling adds to the train (the residual of the whole train's energy balance), by vehicle index."""
         ltd = {w.index: float(self.train.state.presc_work[w.index]) for w in self.wagons}
         wag = {w.index: float(w.unit.outputs()["coupler_work"]) for w in self.wagons}
         return {"ltd": ltd, "wagon": wag, "error": {i: wag[i] - ltd[i] for i in ltd}}

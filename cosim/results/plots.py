@@ -14,14 +14,14 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from cosim.errors import CosimError
-from cosim.results.files import Results, open_results
+from cosim.results import Results, open_results
+from ltd_core.constants import KMH
 
 # The paper's Fig. 5: coupler 2 (remote locomotive to the first wagon pair) and coupler 14 (12th to 13th pair).
 COUPLERS = (2, 14)
 ZOOM_FRACTION = 0.15          # the paper's Fig. 6 zooms on the end of the run, where the speed is highest
 LINESTYLES = ("-", "--", ":", "-.")
 KN = 1.0e-3                   # N -> kN
-KMH = 3.6                     # m/s -> km/h
 
 
 def _load(path) -> Results:
@@ -252,7 +252,7 @@ def plot_ltd(paths: list, outdir, *, labels: list[str] | None = None) -> list[pa
     Parameters
     ----------
     paths : list of path-like
-        Results files (cosim.results.files); with several files the force plots are overlays (first file solid,
+        Results files (cosim.results); with several files the force plots are overlays (first file solid,
         second dashed), so the files must hold the same consist.
     outdir : path-like
         Directory for the PNGs (created if missing).
@@ -324,7 +324,7 @@ def plot_wagon(path, outdir) -> list[pathlib.Path]:
         with h5py.File(path, "r") as f:
             g = f[group]
             wheels = str(g.attrs.get("wheels", "1R 1L 2R 2L 3R 3L 4R 4L")).split()
-            s = g["position"][()] if "position" in g else g["carbody_position"][()]
+            s = g["carbody_position"][()]
             data = {k: g[k][()] for k in ("Y_Q", "Y_Q_2m", "dQ_Q", "track_shift_force") if k in g}
             nadal = float(f.attrs.get("nadal_limit", nadal_limit()))
         name = stem if alone else f"{stem}_{group.split('/')[-1]}"

@@ -12,9 +12,8 @@ import exudyn as exu
 import numpy as np
 from exudyn.utilities import InertiaCuboid, LoadForceVector, MarkerBodyRigid
 
-import math
-
-from ltd_core.resistance import CURVING_N_PER_KG_M, G, V_REST, davis_coefficients
+from ltd_core.constants import G
+from ltd_core.resistance import CURVING_N_PER_KG_M, davis_coefficients, resistance_on_track
 from wagon_exudyn.units.solver import quiet_settings, set_coordinates
 from wagon_exudyn.units.base import CarbodyMotion, WagonUnit
 
@@ -41,10 +40,10 @@ class RigidWagonStandIn(WagonUnit):
         self._solver = None
         self._step = 0
         # eqs. 2-4 as scalar coefficients: the load function runs at every Newton iteration
-        self._davis = tuple(float(c) for c in davis_coefficients(vehicle.mass, vehicle.axles, self.q))
+        c0, c1, c2 = (float(c) for c in davis_coefficients(vehicle.mass, vehicle.axles, self.q))
         tb = track.tables()
-        # Python lists: indexing them from the load function is faster than calling compiled code
-        self._ds, self._curvature, self._gradient = float(tb.ds), tb.curvature.tolist(), tb.gradient.tolist()
+        self._resistance_args = (c0, c1, c2, CURVING_N_PER_KG_M * vehicle.mass, G * vehicle.mass,
+                                 float(tb.ds), tb.curvature, tb.gradient)
 
     def _build(self, s0: float, v0: float):
         sc = exu.SystemContainer()
@@ -72,16 +71,9 @@ class RigidWagonStandIn(WagonUnit):
         return s, v
 
     def resistance(self, s: float, v: float) -> float:
-        """Running resistance [N] along the track (eqs. 2-4, as the LTD core evaluates them)."""
-        c0, c1, c2 = self._davis
-        av = abs(v)
-        q = s / self._ds                       # linear interpolation on the uniform grid, ends held
-        i = min(max(int(q), 0), len(self._curvature) - 2)
-        w = min(max(q - i, 0.0), 1.0)
-        kappa = abs(self._curvature[i] + w * (self._curvature[i + 1] - self._curvature[i]))
-        grad = self._gradient[i] + w * (self._gradient[i + 1] - self._gradient[i])
-        opposing = c0 + c1 * av + c2 * av * av + CURVING_N_PER_KG_M * self.vehicle.mass * kappa
-        return -math.tanh(v / V_REST) * opposing - self.vehicle.mass * G * grad
+        """Running resistance [N] along the track at position ``s`` [m] and speed ``v`` [m/s]: eqs. 2-4 by
+        :func:`ltd_core.resistance.resistance_on_track`, as the LTD core evaluates them."""
+        return resistance_on_track(s, v, *self._resistance_args)
 
     def _load(self, mbs, t, load):
         s, v = self._state()

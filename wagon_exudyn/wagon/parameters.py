@@ -14,9 +14,9 @@ import dataclasses
 import math
 from dataclasses import dataclass, fields
 
+from ltd_core.constants import G
 from ltd_core.errors import ModelError
 
-G = 9.81  # m/s^2, as in ltd_core.resistance
 #: Laws of the wedges' equivalent element (``WagonParameters.wedge_law``), by their code in the force element.
 WEDGE_LAWS = {"elastoplastic": 0, "regularised": 1}
 

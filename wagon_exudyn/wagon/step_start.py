@@ -1,5 +1,5 @@
 """What the detailed wagon does at the start of every solver step, compiled: one call instead of some twenty
-small numpy and Python operations (about 11 us of a 120 us step).
+small numpy and Python operations, at every step of the wagon's solver.
 
 At the start of a step the previous one has converged (:meth:`wagon_exudyn.wagon.model.DetailedWagon._on_step`):
 
@@ -9,36 +9,32 @@ At the start of a step the previous one has converged (:meth:`wagon_exudyn.wagon
   within metres of the frame's origin whatever the train does;
 - the creep dissipation of the step just finished (the solver's last evaluation) is booked, and the work the
   running resistance will take over this one: left Riemann sums, as the coupler work;
-- the running resistance (the paper's eqs. 2-4, as the LTD core, resistance factor 1; eq. 3, curving, only
-  if asked) for this step;
+- the running resistance (the paper's eqs. 2-4, :func:`ltd_core.resistance.resistance_force` as in the LTD
+  core, resistance factor 1; eq. 3, curving, only if asked) for this step;
 - the coupler work over this step, from the power of the coupler loads at its start, if asked.
 
-The arithmetic is that of the Python it replaced, operation for operation (no fast-math): the same runs, bit
-for bit.
+No fast-math: the arithmetic is that of plain Python, operation for operation, so that the plain-Python twin
+of the tests gives the same numbers bit for bit.
 """
 from __future__ import annotations
 
-import math
-
 from numba import njit
 
-from ltd_core.resistance import V_REST
-from ltd_core.track_interp import interp_linear
-from wagon_exudyn.wagon.parameters import G
+from ltd_core.constants import G
+from ltd_core.resistance import resistance_on_track
 from wagon_exudyn.units.base import coupler_power
 from wagon_exudyn.wagon.forces import wedge_update
 
 
 @njit(cache=True, fastmath=False)
 def running_resistance(s, v, davis, mass, curving_coef, ds, curvature, gradient):
-    """Running resistance [N] at track position ``s`` [m] and speed ``v`` [m/s]: Davis terms ``davis`` (c0 N,
-    c1 N s/m, c2 N s^2/m^2) and curving resistance ``curving_coef`` x |curvature| (N m; the paper's eq. 3 is
-    :data:`ltd_core.resistance.CURVING_N_PER_KG_M` x mass, 0 where the contact forces give it) against the
-    motion (smoothed through rest by tanh(v / V_REST)), and the grade's weight component."""
-    kappa = abs(interp_linear(ds, curvature, s))
-    grad = interp_linear(ds, gradient, s)
-    opposing = davis[0] + davis[1] * abs(v) + davis[2] * v * v + curving_coef * kappa
-    return -math.tanh(v / V_REST) * opposing - mass * G * grad
+    """Running resistance [N] at track position ``s`` [m] and speed ``v`` [m/s] (the paper's eqs. 2-4,
+    :func:`ltd_core.resistance.resistance_on_track`): Davis terms ``davis`` (c0 N, c1 N s/m, c2 N s^2/m^2),
+    curving resistance ``curving_coef`` x |curvature| (N m; the paper's eq. 3 is
+    :data:`ltd_core.resistance.CURVING_N_PER_KG_M` x mass, 0 where the contact forces give it) and the
+    grade's weight component of ``mass`` [kg]."""
+    return resistance_on_track(s, v, davis[0], davis[1], davis[2], curving_coef, G * mass, ds, curvature,
+                               gradient)
 
 
 @njit(cache=True, fastmath=False)
@@ -65,7 +61,7 @@ def start_of_step(t, q, qt, ref, fric, wedge_p, wedge_state, frame, wheels, diss
     frame[1] = s_f
     frame[2] = v_f
     frame[3] = 1.0 * x_c + 2.0 * v_c
-    w = wheels[:, diss_col]          # numpy's pairwise order for eight values (ndarray.sum, which this replaced)
+    w = wheels[:, diss_col]          # numpy's pairwise order for eight values (as ndarray.sum)
     dissipated += step_size * (((w[0] + w[1]) + (w[2] + w[3])) + ((w[4] + w[5]) + (w[6] + w[7])))
     s, v = s_f + x_c, v_f + v_c
     if use_resistance:

@@ -50,9 +50,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
+from ltd_core.constants import G as GRAVITY
 from ltd_core.errors import ModelError
-
-GRAVITY = 9.81  # m/s^2
 
 COMPRESSION = +1  # bolster moving down relative to the side frame
 EXTENSION = -1  # bolster moving up

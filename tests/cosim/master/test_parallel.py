@@ -197,7 +197,7 @@ def _hangs_in_its_process_after_0_2_s(index, scenario):
 def test_a_mixed_run_whose_wagon_process_hangs_stops_with_the_error_in_its_results_file(tmp_path, monkeypatch):
     import cosim
     import cosim.master.processes as parallel
-    from cosim.results.files import open_results
+    from cosim.results import open_results
     monkeypatch.setattr(parallel, "ANSWER_TIMEOUT_S", 1.0)
     out = tmp_path / "hung.h5"
     with pytest.raises(CosimError, match=r"no answer within 1 s from the process of the wagon at vehicle 26, "

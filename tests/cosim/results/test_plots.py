@@ -8,7 +8,7 @@ from matplotlib.image import imread
 
 from cosim.errors import CosimError
 from cosim.results.plots import plot_ltd, select_couplers, transition_spans
-from cosim.results.files import ResultsWriter, open_results
+from cosim.results import ResultsWriter, open_results
 
 SPEED = 20.0        # m/s, the leading vehicle's constant speed in the synthetic runs
 T_END = 100.0       # s

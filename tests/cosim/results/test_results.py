@@ -11,7 +11,7 @@ import pytest
 import xarray as xr
 
 from cosim.errors import CosimError
-from cosim.results.files import UNITS, ResultsWriter, open_results, recover_results
+from cosim.results import UNITS, ResultsWriter, open_results, recover_results
 
 REPO = pathlib.Path(__file__).resolve().parents[3]
 N_VEH = 6
@@ -183,7 +183,7 @@ def test_single_vehicle_has_empty_connection_axis(tmp_path):
 
 CHILD = r"""
 import sys
-from cosim.results.files import ResultsWriter
+from cosim.results import ResultsWriter
 sys.path.insert(0, sys.argv[2])
 from test_results import static_data, rows
 vehicles, connections, track = static_data()

@@ -6,12 +6,12 @@ import math
 import numpy as np
 import pytest
 
+from ltd_core.constants import G
 from ltd_core.resistance import CURVING_N_PER_KG_M, V_REST, davis_coefficients
 from ltd_core.track_interp import interp_linear_np
 from scenarios.loader import load_scenario
 from wagon_exudyn.wagon import forces as wf
 from wagon_exudyn.wagon.indices import SlidingMean
-from wagon_exudyn.wagon.parameters import G
 from wagon_exudyn.wagon.step_start import running_resistance, start_of_step
 from wagon_exudyn.units.base import CouplerLoads
 

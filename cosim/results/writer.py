@@ -1,27 +1,13 @@
-"""The results file of a run (HDF5): one writer that appends as the run goes, one reader.
+"""Write the results file of a run (HDF5), appending output instants as the run goes.
 
-Layout (see DESIGN.md, "Results file")::
-
-    /time                       (n_t,)          s    dimension scale, unlimited
-    /vehicle, /connection       (n_veh,), (n_conn,)  index dimension scales
-    /rows_flushed               ()              1    rows of every time series that are safely on disk
-    /vehicles/<static>          (n_veh,)             mass, length, type, name, is_locomotive
-    /vehicles/<series>          (n_t, n_veh)         position, velocity, traction_force, resistance_force
-    /connections/<static>       (n_conn,)            type, label, front_vehicle, rear_vehicle
-    /connections/<series>       (n_t, n_conn)        force, deflection
-    /energy/<series>            (n_t,)          J
-    /track/...                  own scales s, transition, curve
-    /<group>/<series>           (n_t, ...)           e.g. detailed/vehicle_2/wheel_Q (n_t, 8), cosim/...
-
-Every dataset carries ``units`` and ``long_name`` from :data:`UNITS`, the one registry of names; a name that
-is not registered is refused, so nothing is written without a unit. ``/time``, ``/vehicle``, ``/connection``
-and the track axes are HDF5 dimension scales, so ``xarray.open_dataset(path, engine="h5netcdf")`` (and
-``group="vehicles"``, ``"connections"``, ``"energy"``, ...) reads the file with named dimensions.
+Every dataset carries ``units`` and ``long_name`` from :mod:`cosim.results.datasets`, the one registry of
+names; a name that is not registered is refused, so nothing is written without a unit. ``/time``,
+``/vehicle``, ``/connection``, the track axes and the groups' index axes are HDF5 dimension scales, so
+``xarray.open_dataset(path, engine="h5netcdf")`` (and ``group="vehicles"``, ``"connections"``, ``"energy"``,
+...) reads the file with named dimensions.
 """
 from __future__ import annotations
 
-import dataclasses
-import fnmatch
 import importlib.metadata
 import json
 import os
@@ -32,112 +18,8 @@ import h5py
 import numpy as np
 
 from cosim.errors import CosimError
-
-FORMAT = "longtrain results"
-FORMAT_VERSION = 1
-
-# path -> (units, long_name, dims). "time" as the first dim marks a time series (appended); the other dims
-# name dimension scales: "vehicle", "connection" at the root, "s", "transition", "curve" in /track, and any
-# other name (wheel, axle, interface) an index scale created beside the dataset in its own group.
-# Units follow UDUNITS spelling; "1" is dimensionless, "" marks text that is no physical quantity.
-# Patterns (fnmatch) cover families such as detailed/vehicle_<k>/...
-_REGISTRY: dict[str, tuple[str, str, tuple[str, ...]]] = {
-    "time": ("s", "time", ("time",)),
-    "vehicle": ("1", "vehicle index in the consist (0 = leading locomotive)", ("vehicle",)),
-    "connection": ("1", "connection index (connection k joins vehicles k and k+1)", ("connection",)),
-    "rows_flushed": ("1", "number of output instants safely written to the file", ()),
-    "vehicles/mass": ("kg", "vehicle mass", ("vehicle",)),
-    "vehicles/length": ("m", "vehicle length over couplers", ("vehicle",)),
-    "vehicles/type": ("", "vehicle type", ("vehicle",)),
-    "vehicles/name": ("", "vehicle name", ("vehicle",)),
-    "vehicles/is_locomotive": ("1", "true for a locomotive, false for a wagon", ("vehicle",)),
-    "vehicles/position": ("m", "position of the vehicle centre along the track", ("time", "vehicle")),
-    "vehicles/velocity": ("m/s", "vehicle speed along the track", ("time", "vehicle")),
-    "vehicles/acceleration": ("m/s2", "vehicle acceleration along the track", ("time", "vehicle")),
-    "vehicles/traction_force": ("N", "traction (+) or dynamic braking (-) force, 0 on wagons",
-                                ("time", "vehicle")),
-    "vehicles/resistance_force": ("N", "propulsion, curving and gradient resistance, signed along the track",
-                                  ("time", "vehicle")),
-    "connections/type": ("", "connection type (coupler or drawbar)", ("connection",)),
-    "connections/label": ("", "connection label in the reference numbering", ("connection",)),
-    "connections/front_vehicle": ("1", "index of the vehicle ahead of the connection", ("connection",)),
-    "connections/rear_vehicle": ("1", "index of the vehicle behind the connection", ("connection",)),
-    "connections/force": ("N", "connection force (tension positive)", ("time", "connection")),
-    "connections/deflection": ("m", "connection deflection (extension positive)", ("time", "connection")),
-    "energy/kinetic": ("J", "kinetic energy of the train", ("time",)),
-    "energy/stored": ("J", "elastic energy stored in the connections", ("time",)),
-    "energy/traction_work": ("J", "work done by traction and dynamic braking", ("time",)),
-    "energy/resistance_work": ("J", "work done by the resistance forces", ("time",)),
-    "energy/dissipated": ("J", "energy dissipated in draft gears, suspension and contact", ("time",)),
-    "track/s": ("m", "distance along the track", ("s",)),
-    "track/speed_limit": ("m/s", "speed limit", ("s",)),
-    "track/curvature": ("1/m", "curvature of the track centre line (left positive)", ("s",)),
-    "track/cant": ("m", "cant (superelevation)", ("s",)),
-    "track/gradient": ("1", "gradient (rise over run, uphill positive)", ("s",)),
-    "track/transition": ("1", "clothoid transition index", ("transition",)),
-    "track/transition_start": ("m", "start of a clothoid transition", ("transition",)),
-    "track/transition_end": ("m", "end of a clothoid transition", ("transition",)),
-    "track/curve": ("1", "curve index", ("curve",)),
-    "track/curve_number": ("1", "curve number in the reference numbering", ("curve",)),
-    "track/curve_start": ("m", "start of the circular curve", ("curve",)),
-    "track/curve_end": ("m", "end of the circular curve", ("curve",)),
-    "track/curve_radius": ("m", "radius of the circular curve", ("curve",)),
-    "detailed/vehicle_*/wheel_Q": ("N", "vertical wheel-rail force Q", ("time", "wheel")),
-    "detailed/vehicle_*/wheel_Y": ("N", "lateral wheel-rail force Y", ("time", "wheel")),
-    "detailed/vehicle_*/Y_Q": ("1", "derailment quotient Y/Q", ("time", "wheel")),
-    "detailed/vehicle_*/dQ_Q": ("1", "wheel unloading dQ/Q", ("time", "wheel")),
-    "detailed/vehicle_*/Y_Q_2m": ("1", "derailment quotient Y/Q, 2 m sliding mean (EN 14363); in a train run "
-                                  "the largest since the previous sample", ("time", "wheel")),
-    "detailed/vehicle_*/track_shift_force": ("N", "track shift force (sum of Y) per axle", ("time", "axle")),
-    "cosim/macro_step": ("s", "macro-step size", ("time",)),
-    "cosim/iterations": ("1", "coupling iterations of the macro-step", ("time",)),
-    "cosim/interface_work_ltd": ("J", "work through each coupling interface, LTD side",
-                                 ("time", "interface")),
-    "cosim/interface_work_detailed": ("J", "work through each coupling interface, detailed side",
-                                      ("time", "interface")),
-    "cosim/interface_energy_error": ("J", "coupling energy error per interface (LTD minus detailed work)",
-                                     ("time", "interface")),
-}
-
-UNITS: dict[str, tuple[str, str]] = {path: (u, name) for path, (u, name, _) in _REGISTRY.items()}
-DIMS: dict[str, tuple[str, ...]] = {path: dims for path, (_, _, dims) in _REGISTRY.items()}
-
-_ROOT_SCALES = ("time", "vehicle", "connection")
-_TRACK_SCALES = ("s", "transition", "curve")
-_TRACK_INDEX = {"transition": "track/transition", "curve": "track/curve"}
-_RESERVED_ATTRS = ("format", "format_version", "scenario", "longtrain_version", "complete", "status_message")
-_REQUIRED = {
-    "vehicles": ("position", "velocity", "traction_force", "resistance_force"),
-    "connections": ("force", "deflection"),
-    "energy": ("kinetic", "stored", "traction_work", "resistance_work", "dissipated"),
-}
-_VEHICLE_STATIC = ("mass", "length", "type", "name", "is_locomotive")
-_CONNECTION_STATIC = ("type", "label", "front_vehicle", "rear_vehicle")
-
-
-def register_dataset(path: str, units: str, long_name: str, dims: tuple[str, ...]) -> None:
-    """Add a dataset name (or an fnmatch pattern) to the registry, e.g. for a new output of the master.
-
-    ``dims`` starts with ``"time"`` for a series that is appended at every output instant.
-    """
-    if not isinstance(units, str) or not long_name:
-        raise CosimError(f"register_dataset({path!r}): units must be a string and long_name non-empty")
-    _REGISTRY[path] = (units, long_name, tuple(dims))
-    UNITS[path] = (units, long_name)
-    DIMS[path] = tuple(dims)
-
-
-def _entry(path: str) -> tuple[str, str, tuple[str, ...]]:
-    if path in _REGISTRY:
-        return _REGISTRY[path]
-    for pattern, entry in _REGISTRY.items():
-        if any(c in pattern for c in "*?[") and fnmatch.fnmatchcase(path, pattern):
-            return entry
-    group = path.rpartition("/")[0]
-    known = sorted(p for p in _REGISTRY if fnmatch.fnmatchcase(group, p.rpartition("/")[0]))
-    raise CosimError(f"results dataset {path!r} is not in cosim.results.files.UNITS, so it has no unit; "
-                     f"known names in {group or 'the root'!r}: {', '.join(known) or 'none'} "
-                     f"(add new names with cosim.results.files.register_dataset)")
+from cosim.results.datasets import (CONNECTION_STATIC, FORMAT, FORMAT_VERSION, REQUIRED, RESERVED_ATTRS,
+                                    ROOT_SCALES, TRACK_INDEX, TRACK_SCALES, VEHICLE_STATIC, entry, is_series)
 
 
 def _version() -> str:
@@ -159,7 +41,7 @@ def _as_array(path: str, value: Any) -> np.ndarray:
     """The array to store: text datasets (units "") become UTF-8 variable-length strings, numbers keep their
     dtype."""
     arr = np.asarray(value)
-    if _entry(path)[0] == "":
+    if entry(path)[0] == "":
         if not all(isinstance(v, str) for v in arr.flat):
             raise CosimError(f"results dataset {path!r}: {value!r} is not allowed; it must be a list of str")
         return np.asarray(arr, dtype=object)
@@ -210,8 +92,8 @@ class ResultsWriter:
             scenario_json = json.dumps(scenario, default=_json_default)
         except (TypeError, ValueError) as exc:
             raise CosimError(f"ResultsWriter.scenario: not JSON-able ({exc})") from exc
-        static_v = self._check_static("vehicles", vehicles, _VEHICLE_STATIC)
-        static_c = self._check_static("connections", connections, _CONNECTION_STATIC)
+        static_v = self._check_static("vehicles", vehicles, VEHICLE_STATIC)
+        static_c = self._check_static("connections", connections, CONNECTION_STATIC)
         self.n_vehicles = len(static_v["mass"])
         self.n_connections = len(static_c["type"])
         self._check_consist(static_v, static_c)
@@ -266,7 +148,7 @@ class ResultsWriter:
         out = {}
         for key, value in data.items():
             path = f"{group}/{key}"
-            if _entry(path)[2][:1] == ("time",):
+            if is_series(path):
                 raise CosimError(f"ResultsWriter.{group}: {key!r} is a time series; pass it to append()")
             arr = _as_array(path, value)
             if arr.ndim != 1:
@@ -305,7 +187,7 @@ class ResultsWriter:
             raise CosimError("ResultsWriter.track: 's' is missing; the track profile needs its abscissa")
         out = {}
         for key, value in track.items():
-            if key in _TRACK_INDEX:
+            if key in TRACK_INDEX:
                 raise CosimError(f"ResultsWriter.track: {key!r} is an index written by the writer itself")
             arr = _as_array(f"track/{key}", value)
             if arr.ndim != 1:
@@ -318,7 +200,7 @@ class ResultsWriter:
             raise CosimError("results dataset 'track/s': it must be finite and strictly increasing")
         lengths: dict[str, tuple[str, int]] = {}
         for key, arr in out.items():
-            dim = _entry(f"track/{key}")[2][0]
+            dim = entry(f"track/{key}")[2][0]
             first = lengths.setdefault(dim, (key, len(arr)))
             if first[1] != len(arr):
                 raise CosimError(f"results dataset 'track/{key}': length {len(arr)} differs from "
@@ -332,7 +214,7 @@ class ResultsWriter:
     def _check_attrs(attrs: dict) -> dict:
         out = {}
         for key, value in attrs.items():
-            if key in _RESERVED_ATTRS:
+            if key in RESERVED_ATTRS:
                 raise CosimError(f"ResultsWriter.attrs: {key!r} is written by the writer itself")
             arr = np.asarray(value) if value is not None and not isinstance(value, dict) else np.array(None)
             if arr.ndim > 1 or (arr.dtype.kind not in "biufU"):
@@ -346,24 +228,19 @@ class ResultsWriter:
     def _scale(self, dim: str, group: str, size: int) -> h5py.Dataset:
         """The dimension scale for ``dim`` seen from ``group``, creating a local index scale if needed."""
         f = self._file
-        if dim in _ROOT_SCALES:
+        if dim in ROOT_SCALES:
             return f[dim]
-        if dim in _TRACK_SCALES:
-            path = _TRACK_INDEX.get(dim, "track/s")
-            if path not in f:
-                self._create(path, np.arange(size, dtype=np.int64)).make_scale(dim)
-            return f[path]
-        path = f"{group}/{dim}" if group else dim
+        if dim in TRACK_SCALES:
+            path = TRACK_INDEX.get(dim, "track/s")
+        else:
+            path = f"{group}/{dim}" if group else dim
         if path not in f:
-            scale = f.create_dataset(path, data=np.arange(size, dtype=np.int64))
-            scale.attrs["units"] = "1"
-            scale.attrs["long_name"] = f"{dim} index"
-            scale.make_scale(dim)
+            self._create(path, np.arange(size, dtype=np.int64)).make_scale(dim)
         return f[path]
 
     def _create(self, path: str, data: np.ndarray, series: bool = False) -> h5py.Dataset:
         """Create a dataset with its units, long_name and dimension scales."""
-        units, long_name, dims = _entry(path)
+        units, long_name, dims = entry(path)
         data = np.asarray(data)
         if series:
             trailing = data.shape[1:]
@@ -465,12 +342,12 @@ class ResultsWriter:
         for group, values in groups.items():
             if not isinstance(values, dict):
                 raise CosimError(f"ResultsWriter.append: group {group!r} must be a dict of arrays")
-            missing = [key for key in _REQUIRED.get(group, ()) if key not in values]
+            missing = [key for key in REQUIRED.get(group, ()) if key not in values]
             if missing:
                 raise CosimError(f"ResultsWriter.append: {group} is missing {', '.join(missing)}")
             for key, value in values.items():
                 path = f"{group}/{key}"
-                dims = _entry(path)[2]
+                dims = entry(path)[2]
                 arr = _as_array(path, value)
                 if dims[:1] != ("time",) or arr.dtype == object:
                     raise CosimError(f"results dataset {path!r}: not a numeric time series (dims {dims})")
@@ -498,7 +375,7 @@ class ResultsWriter:
         sizes: dict[tuple[str, str], tuple[str, int]] = {}
         for path, arr in data.items():
             group = path.rpartition("/")[0]
-            for dim, n in zip(_entry(path)[2][1:], arr.shape[1:]):
+            for dim, n in zip(entry(path)[2][1:], arr.shape[1:]):
                 first = sizes.setdefault((group, dim), (path, n))
                 if first[1] != n:
                     raise CosimError(f"results dataset {path!r}: {n} along {dim!r}, but {first[0]!r} has "
@@ -533,119 +410,3 @@ class ResultsWriter:
             text = str(exc)
             self.close(False, f"{exc_type.__name__}: {text}" if text else exc_type.__name__)
         return False
-
-
-@dataclasses.dataclass
-class Results:
-    """The content of a results file as plain numpy arrays (text as str arrays)."""
-
-    path: pathlib.Path
-    time: np.ndarray
-    vehicles: dict[str, np.ndarray]
-    connections: dict[str, np.ndarray]
-    energy: dict[str, np.ndarray]
-    track: dict[str, np.ndarray]
-    groups: dict[str, dict[str, np.ndarray]]
-    group_attrs: dict[str, dict[str, Any]]
-    scenario: dict
-    attrs: dict[str, Any]
-
-    @property
-    def complete(self) -> bool:
-        return bool(self.attrs.get("complete", False))
-
-
-def _plain(value: Any) -> Any:
-    if isinstance(value, bytes):
-        return value.decode()
-    if isinstance(value, np.ndarray):
-        return np.array([v.decode() if isinstance(v, bytes) else v for v in value]) if value.dtype == object \
-            else value
-    if isinstance(value, np.generic):
-        return value.item()
-    return value
-
-
-def _read(ds: h5py.Dataset, n: int | None) -> np.ndarray:
-    if h5py.check_string_dtype(ds.dtype) is not None:
-        return np.array(ds.asstr()[()].tolist(), dtype=str)
-    return ds[:n] if n is not None else ds[()]
-
-
-def _open_h5(path: pathlib.Path) -> h5py.File:
-    if not path.is_file():
-        raise CosimError(f"results file {str(path)!r} does not exist")
-    try:
-        return h5py.File(path, "r")
-    except OSError as exc:
-        if "already open for write" in str(exc):
-            # A writer died in SWMR mode (or is still writing): SWMR read mode reads its consistent state.
-            return h5py.File(path, "r", swmr=True)
-        raise CosimError(f"results file {str(path)!r} is not a readable HDF5 file ({exc})") from exc
-
-
-def open_results(path) -> Results:
-    """Read a results file back, every series cut to the rows that were safely flushed.
-
-    Raises
-    ------
-    CosimError
-        If the file is missing, not HDF5, or not a longtrain results file.
-    """
-    path = pathlib.Path(path)
-    with _open_h5(path) as f:
-        if _plain(f.attrs.get("format")) != FORMAT:
-            raise CosimError(f"results file {str(path)!r} is not a longtrain results file (its root attribute "
-                             f"'format' is {_plain(f.attrs.get('format'))!r}, expected {FORMAT!r})")
-        if "rows_flushed" not in f or "time" not in f:
-            raise CosimError(f"results file {str(path)!r} was interrupted before its layout was written")
-        n = int(f["rows_flushed"][()])
-        out: dict[str, dict[str, np.ndarray]] = {}
-        group_attrs: dict[str, dict[str, Any]] = {}
-
-        def visit(name: str, obj) -> None:
-            if isinstance(obj, h5py.Group):
-                if obj.attrs:
-                    group_attrs[name] = {k: _plain(v) for k, v in obj.attrs.items()}
-                return
-            group, _, key = name.rpartition("/")
-            if not group or (obj.is_scale and name != "track/s"):
-                return  # root datasets and index scales are written by the writer itself
-            is_series = len(obj.dims[0]) > 0 and obj.dims[0][0].name == "/time"
-            out.setdefault(group, {})[key] = _read(obj, n if is_series else None)
-
-        f.visititems(visit)
-        attrs = {k: _plain(v) for k, v in f.attrs.items() if k != "scenario"}
-        return Results(path=path, time=f["time"][:n], vehicles=out.pop("vehicles", {}),
-                       connections=out.pop("connections", {}), energy=out.pop("energy", {}),
-                       track=out.pop("track", {}), groups=out, group_attrs=group_attrs,
-                       scenario=json.loads(_plain(f.attrs["scenario"])), attrs=attrs)
-
-
-def recover_results(path, out=None) -> pathlib.Path:
-    """Rewrite the file of an interrupted run as a clean file that any HDF5 reader (xarray too) opens.
-
-    Only for a file whose writer is dead. The copy holds the flushed rows, is marked incomplete and its status
-    message says it was recovered. ``out`` defaults to ``path`` (replaced atomically).
-    """
-    res = open_results(path)
-    out = pathlib.Path(out) if out is not None else pathlib.Path(path)
-    tmp = out.with_name(out.name + ".recovering")
-    static: dict[str, dict] = {"vehicles": {}, "connections": {}}
-    series: dict[str, dict] = {"vehicles": {}, "connections": {}, "energy": res.energy, **res.groups}
-    for group in static:
-        for key, value in getattr(res, group).items():
-            is_series = _entry(f"{group}/{key}")[2][:1] == ("time",)
-            (series if is_series else static)[group][key] = value
-    w = ResultsWriter(tmp, scenario=res.scenario, vehicles=static["vehicles"], connections=static["connections"],
-                      track=res.track or None,
-                      attrs={k: v for k, v in res.attrs.items() if k not in _RESERVED_ATTRS},
-                      group_attrs={g: a for g, a in res.group_attrs.items() if g in res.groups})
-    try:
-        if len(res.time):
-            w.append(res.time, **series)
-    finally:
-        w.close(False, f"recovered {len(res.time)} rows after an interruption; last status: "
-                       f"{res.attrs.get('status_message', '')}")
-    os.replace(tmp, out)
-    return out
