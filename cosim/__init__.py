@@ -7,7 +7,7 @@ master for scripts that step a run themselves.
 """
 from cosim.errors import CosimError
 from cosim.regression import regress
-from cosim.results.files import Results, open_results
+from cosim.results import Results, open_results
 from cosim.simulation import Simulation, run
 from cosim.sweep import sweep
 
