@@ -7,16 +7,15 @@ from __future__ import annotations
 
 import time
 
-
 from scenarios.loader import load_scenario
 from wagon_exudyn.wagon.model import DetailedWagon, default_contact_table
+from wagon_exudyn.wagon.run import DriveRig
 
 
 def main(sim_time: float = 60.0, s_start: float = 23700.0, macro_step: float = 0.01):
     sc = load_scenario("benchmark-curved")
     default_contact_table()                      # built once, not timed
-    w = DetailedWagon(sc.track, speed_kmh=60.0)
-    w.initialize(0.0, s_start, 0.0)
+    w = DriveRig(DetailedWagon(sc.track), 60.0).initialize(0.0, s_start)
     w.do_step(macro_step)                        # first step: compilation and Jacobian, not timed
     n = int(round(sim_time / macro_step))
     t0 = time.perf_counter()

@@ -1,9 +1,10 @@
 """The compiled force law of the detailed wagon's one generic element: contact, friction, frame, couplers.
 
 All 19 bodies of the wagon share one Exudyn ``ObjectGenericODE2`` whose force user function calls
-:func:`generalized_forces` once per residual evaluation (one Python call for all 8 wheels, FACTS.md), and
-whose Jacobian user function calls :func:`jacobian` (forward differences of the same compiled function over
-the coordinates its stiff parts depend on).
+:func:`generalized_forces` once per residual evaluation (one Python call for all 8 wheels: the cost of a
+Python user function is paid once per evaluation), and whose Jacobian user function calls :func:`jacobian` (forward
+differences of the same compiled function over the coordinates its stiff parts depend on). Both read what they
+need besides the state from one :class:`ForceLawArguments` (a named tuple: numba takes it as one argument).
 
 Coordinates. Every body has an Exudyn ``RotationRxyz`` node (position and Tait-Bryan angles x-y-z) in the
 *track-following frame*: a horizontal frame whose origin moves along the track centre line at arc position
@@ -48,15 +49,16 @@ push between bolster and carbody and go solid, which bounds the carbody's roll. 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba
 import numpy as np
 
 from ltd_core.track_interp import interp_linear, point_and_tangent
-from wagon_exudyn.wheel_rail.contact_kernel import contact_forces
 from wagon_exudyn.wagon.side_bearer import side_bearer_force
 from wagon_exudyn.wedges.equivalent import (elastoplastic_friction, elastoplastic_update, lateral_friction,
-                                           lateral_update, regularised_friction, regularised_lateral_friction)
+                                            lateral_update, regularised_friction, regularised_lateral_friction)
+from wagon_exudyn.wheel_rail.contact_kernel import N_OUT, contact_forces
 
 # Bodies, in node order.
 CARBODY = 0
@@ -72,7 +74,11 @@ N_COORD = 6 * N_BODIES
 FRIC = ("wedge_law", "seat_height", "yaw_torque", "yaw_rate")
 #: Layout of the ``bearers`` parameter array (side bearers, :mod:`wagon_exudyn.wagon.side_bearer`).
 BEARERS = ("k", "preload", "travel", "k_stop", "half_spacing", "plate_height")
-#: Layout of the ``misc`` parameter array.
+#: Layout of the ``misc`` parameter array: r0 [m], the rolling radius the spin solve starts from; rail_spacing
+#: [m], for the cant's roll; coupling_x, coupling_z [m], the coupling points from the carbody's centre; the drive
+#: (a spring-damper pulling the carbody towards a point moving at drive_v [m/s] from drive_s0 [m] at drive_t0
+#: [s], stiffness drive_k [N/m], damping drive_c [N s/m]; on while drive_on is not 0); resistance [N], the running
+#: resistance on the carbody over the step; spin_solve (1: solve the wheelsets' spins, 0: keep the last ones).
 MISC = ("r0", "rail_spacing", "coupling_x", "coupling_z", "drive_on", "drive_s0", "drive_t0", "drive_v",
         "drive_k", "drive_c", "resistance", "spin_solve")
 #: Columns of the ``work`` scratch array: the contact kernel's 10 state columns, then the wheelset's spin
@@ -80,6 +86,89 @@ MISC = ("r0", "rail_spacing", "coupling_x", "coupling_z", "drive_on", "drive_s0"
 N_WORK = 11
 #: Secant steps of the spin solve (a fixed number: the forces must be a smooth function of the state).
 N_SPIN_STEPS = 4
+
+
+class ForceLawArguments(NamedTuple):
+    """What the force law reads besides the state ``q, qt, t``, and the wedges' outputs it writes.
+
+    The arrays are held, not copied: what changes during a run is updated in place by the wagon (the frame
+    each step, the wedges' stick-slip state once per converged step, ``misc``'s running resistance, the coupler
+    loads and their start time ``loads_t0``).
+    """
+
+    ref: np.ndarray            #: (19, 3) reference positions of the bodies [m], node order
+    mass: np.ndarray           #: (19,) masses [kg]
+    inertia: np.ndarray        #: (19, 3) principal inertias [kg m^2]
+    frame: np.ndarray          #: (4,) the track-following frame: t0 [s], s0 [m], v0 [m/s], a [m/s^2]
+    ds: float                  #: grid step of the track tables [m] (ltd_core.track.TrackTables)
+    tx: np.ndarray             #: the centre line's unit tangent, x [-]
+    x: np.ndarray              #: the centre line, x [m]
+    y: np.ndarray              #: the centre line, y [m]
+    ty: np.ndarray             #: the centre line's unit tangent, y [-]
+    curvature: np.ndarray      #: curvature the wagon runs on [1/m] (0 on a non-planar track)
+    cant: np.ndarray           #: cant the wagon runs on [m] (0 on a non-planar track)
+    contact_values: np.ndarray     #: the contact table's values (ContactTable.kernel_arguments)
+    contact_slopes: np.ndarray     #: and their slopes
+    contact_y0: float              #: the table's first lateral displacement [m]
+    contact_dy: float              #: and its spacing [m]
+    wheel_sides: np.ndarray        #: (8,) int64: 0 right, 1 left wheel, in wheel order
+    contact_params: np.ndarray     #: (4,) friction [1], shear modulus [Pa], creep v_min [m/s], normal damping [s/m]
+    fric: np.ndarray           #: (4,) layout :data:`FRIC`
+    wedge: np.ndarray          #: the wedges' element parameters (EquivalentWedge.packed)
+    wedge_state: np.ndarray    #: (4, 4) stick-slip state per side frame (read only here)
+    wedge_out: np.ndarray      #: (4, 6) the wedges' strokes, rates and forces (written; module doc)
+    bearers: np.ndarray        #: (6,) layout :data:`BEARERS`
+    misc: np.ndarray           #: layout :data:`MISC`
+    loads_t0: np.ndarray       #: (1,) start time [s] of the coupler loads' polynomials
+    loads: np.ndarray          #: (2, 3, 2) the coupler loads' polynomials (units.base.CouplerLoads.coef)
+    jacobian_columns: np.ndarray       #: int64: coordinates whose values the stiff forces depend on
+    jacobian_rate_columns: np.ndarray  #: int64: coordinates whose rates they depend on
+
+
+def scratch() -> tuple:
+    """Fresh scratch for an evaluation of :func:`generalized_forces`: the forces (N_COORD,), the wheel outputs
+    (8, N_OUT) and the contact work array (8, N_WORK)."""
+    return np.zeros(N_COORD), np.zeros((8, N_OUT)), np.zeros((8, N_WORK))
+
+
+def kernel_entries(law: ForceLawArguments) -> tuple:
+    """:func:`generalized_forces` and :func:`jacobian` compiled for the types of ``law`` (and writable
+    C-contiguous float64 arrays for the rest), callable without numba's dispatch: resolving the types of a
+    named tuple of 27 fields at every call costs some 3 us, a seventh of a force evaluation. Call them only
+    with arguments of exactly these types (a wagon's user functions: always the same arrays)."""
+    q, jac = np.zeros(N_COORD), np.zeros((N_COORD, N_COORD))
+    f, wheels, work = scratch()
+    entries = []
+    for kernel, args in ((generalized_forces, (q, q, 0.0, law, f, wheels, work)),
+                         (jacobian, (q, q, 0.0, law, 1.0, 1.0, jac, f, f, wheels, work))):
+        signature = tuple(numba.typeof(a) for a in args)
+        kernel.compile(signature)
+        entries.append(kernel.overloads[signature].entry_point)
+    return tuple(entries)
+
+
+def jacobian_columns(wedge_law: str) -> tuple:
+    """The coordinates (``jacobian_columns``, ``jacobian_rate_columns`` of :class:`ForceLawArguments`) over which
+    :func:`jacobian` differentiates: the wheelsets' six, the bolsters' lateral, vertical, roll and yaw, the side
+    frames' lateral and vertical (the wedges' strokes) and the carbody's vertical and rotations.
+
+    Rates: the stick-slip wedges (``wedge_law`` "elastoplastic") depend on the strokes alone, so the bolsters'
+    and side frames' rates matter only for the bolsters' yaw friction (the Coriolis terms are negligible); the
+    regularised law depends on the strokes' rates. 14 of 88 force evaluations fewer per Jacobian.
+    """
+    cols = []
+    for b in WHEELSETS:
+        cols += list(range(6 * b, 6 * b + 6))
+    for b in BOLSTERS:
+        cols += [6 * b + 1, 6 * b + 2, 6 * b + 3, 6 * b + 5]
+    for b in SIDE_FRAMES:
+        cols += [6 * b + 1, 6 * b + 2]
+    cols += [6 * CARBODY + j for j in (2, 3, 4, 5)]
+    cols = np.array(sorted(cols), dtype=np.int64)
+    if wedge_law != "elastoplastic":
+        return cols, cols.copy()
+    rate_free = {6 * b + j for b in BOLSTERS for j in (1, 2, 3)} | {6 * b + j for b in SIDE_FRAMES for j in (1, 2)}
+    return cols, np.array([c for c in cols if c not in rate_free], dtype=np.int64)
 
 
 @numba.njit(cache=True, inline="always")
@@ -214,6 +303,22 @@ def wedge_rest(q, qt, ref, fric, wedge_state):
         wedge_state[sfi, 0], wedge_state[sfi, 1], wedge_state[sfi, 2], wedge_state[sfi, 3] = z, 0.0, y, 0.0
 
 
+def wedge_readings(wedge_out: np.ndarray, wedge_state: np.ndarray) -> dict:
+    """The wedges of the 4 side frames (arrays (4,), order :data:`SIDE_FRAMES`) from ``wedge_out`` of an
+    evaluation and the stick-slip state ``wedge_state`` it ran with (copies).
+
+    ``stroke`` m (bolster against side frame along its columns, up positive, 0 at the static position),
+    ``rate`` m/s, ``friction`` N (on the bolster, up positive), ``anchor`` m and ``slip`` (0 stuck, +1 sliding
+    in compression, -1 in extension); the same laterally (along the side frame's y axis, to the left):
+    ``lateral_stroke`` m, ``lateral_rate`` m/s, ``lateral_friction`` N, ``lateral_anchor`` m, ``lateral_slip``.
+    """
+    out, st = wedge_out, wedge_state
+    return {"stroke": out[:, 0].copy(), "rate": out[:, 1].copy(), "friction": out[:, 2].copy(),
+            "anchor": st[:, 0].copy(), "slip": st[:, 1].copy(), "lateral_stroke": out[:, 3].copy(),
+            "lateral_rate": out[:, 4].copy(), "lateral_friction": out[:, 5].copy(),
+            "lateral_anchor": st[:, 2].copy(), "lateral_slip": st[:, 3].copy()}
+
+
 @numba.njit(cache=True)
 def _axle_moments(wheels, axle, col):
     """Moment [N m] of each wheelset's contact forces about its axle (local direction in axle[:, :3])."""
@@ -264,18 +369,20 @@ def track_under(px, py, s_f, ds, x, y, tx, ty):
 
 
 @numba.njit(cache=True)
-def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, cant,
-                       values, slopes, y0, dy, side, cparams, fric, wedge, wedge_state, wedge_out, bearers, misc,
-                       loads_t0, loads, f, wheels, work):
+def generalized_forces(q, qt, t, law, f, wheels, work):
     """Generalized forces ``f`` (N_COORD,) of the generic element and the wheel outputs ``wheels`` (8, N_OUT).
 
-    ``q, qt``: node coordinates (displacements from ``ref`` (19, 3) and Rxyz angles) and their rates. ``work``
-    (8, N_WORK) is scratch for the contact state (and the spins of the last solve). Track arrays as
-    :class:`ltd_core.track.TrackTables`. ``wedge``: ``EquivalentWedge.packed``; ``wedge_state`` (4, 4) read only;
-    ``wedge_out`` (4, 6) written (module doc).
+    ``q, qt``: node coordinates (displacements from ``law.ref`` and Rxyz angles) and their rates at time ``t``
+    [s]; ``law``: :class:`ForceLawArguments` (its ``wedge_out`` written). ``work`` (8, N_WORK) is scratch for the
+    contact state (and the spins of the last solve).
     """
     if work.shape[1] < N_WORK:
         raise ValueError("generalized_forces: work needs N_WORK columns")
+    ref, mass, inertia, frame = law.ref, law.mass, law.inertia, law.frame
+    ds, tx_, x_, y_, ty_, curv, cant = law.ds, law.tx, law.x, law.y, law.ty, law.curvature, law.cant
+    values, slopes, y0, dy = law.contact_values, law.contact_slopes, law.contact_y0, law.contact_dy
+    side, cparams, fric, wedge, wedge_state = law.wheel_sides, law.contact_params, law.fric, law.wedge, law.wedge_state
+    wedge_out, bearers, misc, loads_t0, loads = law.wedge_out, law.bearers, law.misc, law.loads_t0[0], law.loads
     nb = ref.shape[0]
     for i in range(f.shape[0]):
         f[i] = 0.0
@@ -369,9 +476,9 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
     # V/r0 (the first exact while the creep is linear; tested: under 1 % of the moment at V/r0 left in a
     # strongly perturbed state). Always from V/r0 and a fixed number: with a start from the last
     # evaluation's spin, or a tolerance test, the forces depend on the history of Newton's iterations or jump,
-    # and Newton stalls (a start on a canted R 200 m curve failed). The Jacobian's finite differences solve the
-    # spin too: with it frozen at the base evaluation's, Newton missed the spin's share of the stiffness and took
-    # 3 iterations a step instead of 2 in the R 200 m curve (benchmarks/wagon.py: 0.18 s/s instead of 0.23).
+    # and Newton stalls (a start on a canted R 200 m curve fails). The Jacobian's finite differences solve the
+    # spin too: with it frozen at the base evaluation's, Newton misses the spin's share of the stiffness and
+    # takes 3 iterations a step instead of 2 in the R 200 m curve.
     # axle[:, 3] spin in the rows, [:, 4] its moment; [:, 5] the previous spin's moment, and the step to it
     contact_forces(values, slopes, y0, dy, side, work, cparams, wheels)
     _axle_moments(wheels, axle, 4)
@@ -502,21 +609,17 @@ def generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_
 
 
 @numba.njit(cache=True)
-def jacobian(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, cant, values, slopes, y0, dy,
-             side, cparams, fric, wedge, wedge_state, wedge_out, bearers, misc, loads_t0, loads, cols, vcols, fq, fqt,
-             jac, f0, f1, wheels, work):
+def jacobian(q, qt, t, law, fq, fqt, jac, f0, f1, wheels, work):
     """Jacobian of the element's left-hand side (minus the forces) by forward differences:
-    ``jac = -(df/dq) fq - (df/dq_t) fqt``, the first term in the columns ``cols``, the second in ``vcols`` (the
-    coordinates whose rates the forces depend on), zero elsewhere."""
+    ``jac = -(df/dq) fq - (df/dq_t) fqt``, the first term in the columns ``law.jacobian_columns``, the second in
+    ``law.jacobian_rate_columns`` (the coordinates whose rates the forces depend on), zero elsewhere."""
     n = q.shape[0]
     for i in range(n):
         for j in range(n):
             jac[i, j] = 0.0
-    generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, cant, values, slopes,
-                       y0, dy, side, cparams, fric, wedge, wedge_state, wedge_out, bearers, misc, loads_t0, loads,
-                       f0, wheels, work)
+    generalized_forces(q, qt, t, law, f0, wheels, work)
     for which in range(2):
-        for c in (cols if which == 0 else vcols):
+        for c in (law.jacobian_columns if which == 0 else law.jacobian_rate_columns):
             if which == 0:
                 h = 1e-8
                 old = q[c]
@@ -525,9 +628,7 @@ def jacobian(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, ca
                 h = 1e-6
                 old = qt[c]
                 qt[c] = old + h
-            generalized_forces(q, qt, t, ref, mass, inertia, frame, ds, tx_, x_, y_, ty_, curv, cant, values,
-                               slopes, y0, dy, side, cparams, fric, wedge, wedge_state, wedge_out, bearers, misc,
-                               loads_t0, loads, f1, wheels, work)
+            generalized_forces(q, qt, t, law, f1, wheels, work)
             fac = fq if which == 0 else fqt
             for i in range(n):
                 jac[i, c] -= (f1[i] - f0[i]) / h * fac

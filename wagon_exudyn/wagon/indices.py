@@ -14,6 +14,9 @@ import numpy as np
 from numba import njit
 
 from ltd_core.errors import InstabilityError, ModelError
+from wagon_exudyn.wheel_rail.contact_kernel import OUT
+
+_FY, _Q, _Y, _NFL, _CLAMP = (OUT.index(c) for c in ("fy", "Q", "Y", "N_flange", "clamped"))
 
 
 def nadal_limit(flange_angle: float = math.radians(70.0), mu: float = 0.3) -> float:
@@ -24,6 +27,20 @@ def nadal_limit(flange_angle: float = math.radians(70.0), mu: float = 0.3) -> fl
         raise ModelError(f"nadal_limit.mu: {mu} is not allowed; it must be >= 0")
     t = math.tan(flange_angle)
     return (t - mu) / (1.0 + mu * t)
+
+
+def wheel_indices(wheels: np.ndarray, static_wheel_load: float) -> dict:
+    """The running-safety quantities of a wagon's wheels from their contact forces ``wheels`` (8, N_OUT; columns
+    :data:`wagon_exudyn.wheel_rail.contact_kernel.OUT`, wheels in pairs per axle, right then left) and the static
+    wheel load Q0 [N]: per wheel ``wheel_Q`` N (up), ``wheel_Y`` N (towards the track centre), ``Y_Q`` (NaN
+    for a lifted wheel), ``dQ_Q`` (against Q0), ``flange_force`` N, ``clamped`` (1: outside the contact table);
+    per axle ``track_shift_force`` N (lateral force of the axle on the track, to the left positive)."""
+    qw, yw = wheels[:, _Q], wheels[:, _Y]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        yq = np.where(qw > 0, yw / qw, np.nan)          # undefined for a lifted wheel
+    return {"wheel_Q": qw, "wheel_Y": yw, "Y_Q": yq, "dQ_Q": (qw - static_wheel_load) / static_wheel_load,
+            "track_shift_force": -(wheels[0::2, _FY] + wheels[1::2, _FY]), "flange_force": wheels[:, _NFL],
+            "clamped": wheels[:, _CLAMP]}
 
 
 def sliding_mean(s, values, window: float = 2.0) -> np.ndarray:
@@ -76,6 +93,11 @@ class SlidingMean:
         self._mean = np.zeros(n)
         self._ratio = np.zeros(n)
 
+    @property
+    def capacity(self) -> int:
+        """How many samples the ring holds before it doubles."""
+        return self._s.shape[0]
+
     def _ordered(self):
         """The retained samples' positions, values and segment areas, oldest first."""
         head, count = self._meta
@@ -115,7 +137,7 @@ class SlidingMean:
 
     def set_state(self, saved: tuple):
         s, v, seg, area, s0, peak = saved
-        self._place(s, v, seg, max(self._s.shape[0], s.shape[0] + 1))
+        self._place(s, v, seg, max(self.capacity, s.shape[0] + 1))
         self._area[:], self._s0[0], self._peak[:] = area, s0, peak
 
     def take_peak(self) -> np.ndarray:

@@ -129,7 +129,7 @@ class WagonParameters:
     yaw_slip_rate: float = 0.005                         # rad/s, regularisation of the yaw friction
 
     # --- wheel-rail contact --------------------------------------------------------------------------------
-    friction: float = 0.3                                # 1, dry rail (FACTS)
+    friction: float = 0.3                                # 1, dry rail
     normal_damping: float = 4.0                          # s/m, Hunt-Crossley c: about 10 % of critical on
     #                                                       the unsprung mass on its Hertz spring
     creep_v_min: float = 0.1                             # m/s, creepage reference speed floor

@@ -1,19 +1,23 @@
 """Run the detailed wagon alone along a track at a set speed (the ``longtrain wagon`` command's engine).
 
-The wagon is driven by a soft longitudinal spring-damper towards a point moving at the set speed, with an
-optional constant coupler force at both couplers (buff negative) along the chords to identical neighbours.
-Outputs are sampled every ``output_interval``; the derailment monitor (:mod:`wagon_exudyn.wagon.indices`) stops
-the run with :class:`ltd_core.errors.InstabilityError`, and the samples up to then are kept. So does an
-interrupt (Ctrl-C) with ``on_interrupt="keep"`` (the command line's choice: it writes what was run).
+A :class:`DriveRig` drives the wagon: a soft longitudinal spring-damper pulls it towards a point moving at the
+set speed, with an optional constant coupler force at both couplers (buff negative) along the chords to
+identical neighbours. Outputs are sampled every ``output_interval``; the derailment monitor
+(:mod:`wagon_exudyn.wagon.indices`) stops the run with :class:`ltd_core.errors.InstabilityError`, and the
+samples up to then are kept. So does an interrupt (Ctrl-C) with ``on_interrupt="keep"`` (the command line's
+choice: it writes what was run).
 """
 from __future__ import annotations
 
+import math
 import time as _time
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ltd_core.errors import InstabilityError, ModelError
+from ltd_core.track_interp import point_and_tangent
+from wagon_exudyn.wagon import forces as wf
 from wagon_exudyn.wagon.indices import DerailmentMonitor, nadal_limit, sliding_mean
 from wagon_exudyn.wagon.model import WHEELS, DetailedWagon
 
@@ -38,6 +42,87 @@ class WagonRun:
     parameters: dict = field(default_factory=dict)
 
 
+class DriveRig:
+    """The rig that runs a :class:`~wagon_exudyn.wagon.model.DetailedWagon` alone at a set speed.
+
+    The force law's drive (a longitudinal spring-damper on the carbody, :data:`STIFFNESS` and :data:`DAMPING`:
+    about 0.2 Hz on the wagon's mass, far below its suspension's modes) pulls the carbody towards a point moving
+    along the track at the set speed; a constant coupler force ``coupler_force`` [N] (tension positive, buff
+    negative) acts at both couplers, directed along the chords to identical neighbours one ``vehicle_spacing``
+    [m] away (centre to centre): in a curve, buff pushes the car ends outwards as in a train. The rig writes the
+    drive's slots of the force law's ``misc`` (by their names, :data:`wagon_exudyn.wagon.forces.MISC`) and sets
+    the coupler loads through the wagon's ``step_loads`` hook.
+
+    Parameters
+    ----------
+    wagon : DetailedWagon
+        Not yet initialized: :meth:`initialize` starts it.
+    speed_kmh : float
+        The drive's speed [km/h], at which the wagon starts; checked against the track's speed limit at the
+        start (+10 % allowed, for tests of margin).
+    coupler_force : float
+        [N], 0 for none.
+    vehicle_spacing : float
+        Distance [m] between the centres of neighbouring vehicles, for the coupler forces' directions.
+    """
+
+    #: Stiffness [N/m] and damping [N s/m] of the drive's spring-damper.
+    STIFFNESS, DAMPING = 2.0e5, 2.0e5
+
+    def __init__(self, wagon: DetailedWagon, speed_kmh: float, coupler_force: float = 0.0,
+                 vehicle_spacing: float = 15.0 + 0.9):
+        self.wagon = wagon
+        self.speed = float(speed_kmh) / 3.6
+        self.coupler_force = float(coupler_force)
+        self.vehicle_spacing = float(vehicle_spacing)
+
+    def initialize(self, t0: float, s0: float) -> DetailedWagon:
+        """Start the wagon at ``s0`` [m] and time ``t0`` [s] at the drive's speed, the drive's point at ``s0``
+        then; returns the wagon."""
+        w = self.wagon
+        limit = float(w.track.speed_limit(s0))
+        if not 0.0 <= self.speed <= 1.1 * limit:
+            raise ModelError(f"DriveRig.speed_kmh: {self.speed * 3.6:.1f} km/h is not allowed at s = {s0} m; the "
+                             f"track allows {limit * 3.6:.1f} km/h (+10 %)")
+        misc = w.force_law_arguments.misc
+        for name, value in (("drive_on", 1.0), ("drive_s0", s0), ("drive_t0", t0), ("drive_v", self.speed),
+                            ("drive_k", self.STIFFNESS), ("drive_c", self.DAMPING)):
+            misc[wf.MISC.index(name)] = value
+        w.step_loads = self._coupler_loads if self.coupler_force != 0.0 else None
+        return w.initialize(t0, s0, self.speed)
+
+    def _coupler_loads(self, t: float, s: float):
+        """The wagon's coupler loads of the solver step starting at ``t`` [s], its carbody at ``s`` [m]: the
+        coupler force along the chords to the neighbours, in the track frame at each coupling point."""
+        w = self.wagon
+        tb = w.frame.tables
+        ends = []
+        for sign in (1.0, -1.0):
+            own = self._coupling_point(s, sign)
+            other = self._coupling_point(s + sign * self.vehicle_spacing, -sign)
+            d = np.subtract(other, own)
+            d /= np.linalg.norm(d)
+            _, _, tx, ty = point_and_tangent(tb.ds, tb.x, tb.y, tb.tx, tb.ty, s + sign * w.p.coupling_offset)
+            n = math.hypot(tx, ty)
+            tx, ty = tx / n, ty / n
+            # force on this wagon: tension pulls towards the neighbour
+            fvec = self.coupler_force * d
+            ends.append([fvec[0] * tx + fvec[1] * ty, -fvec[0] * ty + fvec[1] * tx])
+        w.loads.set(t, [ends[0]], [ends[1]])
+
+    def _coupling_point(self, s_centre: float, sign: float) -> np.ndarray:
+        """Global coupling point (x, y) [m], front (``sign`` 1) or rear (-1), of a vehicle centred at
+        ``s_centre`` [m] whose body is the chord of its bogie pivots."""
+        p, tb = self.wagon.p, self.wagon.frame.tables
+        a = 0.5 * p.bogie_centres
+        f = point_and_tangent(tb.ds, tb.x, tb.y, tb.tx, tb.ty, s_centre + a)
+        r = point_and_tangent(tb.ds, tb.x, tb.y, tb.tx, tb.ty, s_centre - a)
+        mid = np.array([0.5 * (f[0] + r[0]), 0.5 * (f[1] + r[1])])
+        ax = np.array([f[0] - r[0], f[1] - r[1]])
+        ax /= np.linalg.norm(ax)
+        return mid + sign * p.coupling_offset * ax
+
+
 def default_s_end(track) -> float:
     """Where a run ends unless told [m]: the track's end minus a wagon length."""
     return track.length - 20.0
@@ -50,8 +135,8 @@ def run_wagon(track, speed_kmh: float, coupler_force: float = 0.0, s_start: floa
     """Run the wagon alone from ``s_start`` until its carbody passes ``s_end`` (default: the track's end minus
     a wagon length) or ``t_end`` [s]. ``progress(t, s)`` is called after each sample if given. On an interrupt
     (KeyboardInterrupt) ``on_interrupt="raise"`` re-raises it; ``"keep"`` returns the samples up to then, with
-    ``interrupted`` set and the time in ``error``. ``curving_resistance``: see
-    :class:`~wagon_exudyn.wagon.model.DetailedWagon`."""
+    ``interrupted`` set and the time in ``error``. ``speed_kmh`` [km/h] and ``coupler_force`` [N]: see
+    :class:`DriveRig`; ``curving_resistance``: see :class:`~wagon_exudyn.wagon.model.DetailedWagon`."""
     if on_interrupt not in ("raise", "keep"):
         raise ModelError(f"run_wagon.on_interrupt: {on_interrupt!r} is not allowed; it must be 'raise' or 'keep'")
     if s_end is None:
@@ -60,12 +145,13 @@ def run_wagon(track, speed_kmh: float, coupler_force: float = 0.0, s_start: floa
         raise ModelError(f"run_wagon.s_end: {s_end} m is not allowed; it must be > s_start = {s_start} m")
     if not output_interval > 0:
         raise ModelError(f"run_wagon.output_interval: {output_interval} s is not allowed; it must be > 0")
-    wagon = DetailedWagon(track, parameters, contact_table, step_size=step_size, speed_kmh=speed_kmh,
-                          coupler_force=coupler_force, curving_resistance=curving_resistance)
+    wagon = DetailedWagon(track, parameters, contact_table, step_size=step_size,
+                          curving_resistance=curving_resistance)
+    rig = DriveRig(wagon, speed_kmh, coupler_force)
     mon = DerailmentMonitor(WHEELS, limit=nadal_limit(mu=wagon.p.friction))
     rows, times, error, interrupted = {k: [] for k in SERIES}, [], "", False
     t0 = _time.perf_counter()
-    wagon.initialize(0.0, s_start, 0.0)
+    rig.initialize(0.0, s_start)
     try:
         while True:
             wagon.do_step(output_interval)

@@ -138,9 +138,8 @@ def test_mixed_train_momentum_balance_with_a_detailed_wagon_closes():
     m = tr.veh.mass
 
     def momentum():
-        q, qt = unit._body_state()
-        v_wagon = unit._absolute_velocities(q, qt, unit._frame_at(unit.time)[1])[:, 0]
-        return float(np.sum(m[free] * tr.state.v[free])) + float(np.sum(unit._mass * v_wagon))
+        v_wagon = unit.absolute_velocities()[:, 0]
+        return float(np.sum(m[free] * tr.state.v[free])) + float(np.sum(unit.layout.masses * v_wagon))
     p0, impulse = momentum(), 0.0
     try:
         for _ in range(10000):

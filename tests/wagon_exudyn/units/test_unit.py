@@ -148,7 +148,7 @@ def test_detailed_wagon_motion_read_between_steps_changes_nothing():
                 w.do_step(2e-3)
                 if j == 0:
                     seen.append(w.motion())
-        q = [w.get_state()[0] for w in wagons]
+        q = [w.get_state().q for w in wagons]
         assert np.array_equal(q[0], q[1])
         assert wagons[0].motion() == wagons[1].motion() == seen[-1]
         saved = wagons[0].get_state()

@@ -71,7 +71,8 @@ def test_start_of_step_books_as_the_python_it_replaced(track):
     n = wf.N_COORD
     w = WAGON_MODELS["detailed"](2, load_scenario("benchmark-curved"))      # the wagon's own wedge arrays
     w.initialize(0.0, 600.0, 0.0)
-    ref, fric, wedge_p = w._ref.copy(), w._fric.copy(), w._wedge_p.copy()
+    law = w.force_law_arguments
+    ref, fric, wedge_p = law.ref.copy(), law.fric.copy(), law.wedge.copy()
     w.close()
     m = 90e3
     davis = np.array(davis_coefficients(m, 4, 1.0), float)
@@ -157,7 +158,7 @@ def test_compiled_sliding_mean_is_the_deque_one_bit_for_bit_through_standstills_
             assert np.array_equal(new.take_peak(), np.where(np.isfinite(old._peak), old._peak, np.nan),
                                   equal_nan=True)
             old._peak = np.full(8, -np.inf)
-    assert new._s.shape[0] >= 4096                      # grown from 64
+    assert new.capacity >= 4096                         # grown from 64
 
 
 def test_y_q_samples_are_y_over_q_and_zero_on_a_lifted_wheel():

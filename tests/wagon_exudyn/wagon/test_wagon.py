@@ -1,4 +1,5 @@
 """The detailed wagon: statics, kinematics (Klingel), curving equilibrium, buff load, interface, bad input."""
+import dataclasses
 import math
 
 import numpy as np
@@ -6,9 +7,10 @@ import pytest
 
 from ltd_core.errors import ModelError
 from ltd_core.track import Section, Track
-from wagon_exudyn.wagon.parameters import G, WagonParameters, freight_wagon
-from wagon_exudyn.wagon.model import WHEELS, DetailedWagon, default_contact_table
 from wagon_exudyn.wagon import forces as wf
+from wagon_exudyn.wagon.model import WHEELS, DetailedWagon, default_contact_table
+from wagon_exudyn.wagon.parameters import G, WagonParameters, freight_wagon
+from wagon_exudyn.wagon.run import DriveRig
 
 
 def straight_track(length=2000.0, limit=30.0):
@@ -22,11 +24,10 @@ def curve_track(radius=400.0, cant=0.0, limit=30.0):
 
 def perturb(w, body, coord, value):
     """Add ``value`` to coordinate ``coord`` (0..5) of ``body`` in the wagon's current state."""
-    st = list(w.get_state())
-    q = st[0].copy()
-    q[w._ode2_index[6 * body + coord]] += value
-    st[0] = q
-    w.set_state(tuple(st))
+    st = w.get_state()
+    q = st.q.copy()
+    q[w.assembly.ode2_index[6 * body + coord]] += value
+    w.set_state(dataclasses.replace(st, q=q))
 
 
 def test_static_wheel_loads_after_settling():
@@ -77,9 +78,9 @@ def test_bad_input():
         WagonParameters.from_dict(d)
     with pytest.raises(ModelError, match="unknown parameter"):
         WagonParameters.from_dict({**freight_wagon().as_dict(), "bogus": 1.0})
-    w = DetailedWagon(straight_track(limit=20.0), speed_kmh=100.0)
+    rig = DriveRig(DetailedWagon(straight_track(limit=20.0)), 100.0)
     with pytest.raises(ModelError, match="speed_kmh.*track allows 72.0 km/h"):
-        w.initialize(0.0, 10.0, 0.0)
+        rig.initialize(0.0, 10.0)
     with pytest.raises(ModelError, match="parameters"):
         DetailedWagon(straight_track(), parameters={"carbody_mass": 1.0})
 
@@ -97,8 +98,7 @@ def test_klingel_wavelength_of_free_wheelsets():
     from wagon_exudyn.wheel_rail.contact_kernel import column
     table = default_contact_table()
     p = freight_wagon().replace(primary_stiffness=(1e4, 1e3, 2e8), primary_rot_stiffness=(10.0, 10.0, 10.0))
-    w = DetailedWagon(straight_track(), p, speed_kmh=18.0)
-    w.initialize(0.0, 50.0, 5.0)
+    w = DriveRig(DetailedWagon(straight_track(), p), 18.0).initialize(0.0, 50.0)
     for b in wf.WHEELSETS:
         perturb(w, b, 1, 2e-3)
     s, y = [], []
@@ -127,8 +127,7 @@ def curving():
     """Steady curving on R = 400 m without cant at 60 km/h, with and without 300 kN buff load."""
     res = {}
     for force in (0.0, -3e5):
-        w = DetailedWagon(curve_track(400.0), speed_kmh=60.0, coupler_force=force)
-        w.initialize(0.0, 10.0, 0.0)
+        w = DriveRig(DetailedWagon(curve_track(400.0)), 60.0, coupler_force=force).initialize(0.0, 10.0)
         fy, yq = [], []
         while True:
             w.do_step(0.05)
@@ -164,8 +163,7 @@ def test_y_q_rises_with_buff_load(curving):
 
 def test_state_restore_and_determinism():
     def run(restore):
-        w = DetailedWagon(curve_track(400.0), speed_kmh=60.0)
-        w.initialize(0.0, 60.0, 0.0)
+        w = DriveRig(DetailedWagon(curve_track(400.0)), 60.0).initialize(0.0, 60.0)
         w.set_coupler_loads([[1e4, 0.0]], [[-5e3, 0.0]])
         w.do_step(0.2)
         saved = w.get_state()
@@ -194,8 +192,7 @@ def test_a_step_redone_from_a_saved_state_books_as_if_the_first_attempt_never_ra
     the dissipation and the wheel forces the next step books from must be those of the saved state, not of the
     discarded attempt (here one under a 60 kN lateral pull at both ends, which raises Y/Q)."""
     def run(detour):
-        w = DetailedWagon(curve_track(400.0), speed_kmh=60.0)
-        w.initialize(0.0, 60.0, 0.0)
+        w = DriveRig(DetailedWagon(curve_track(400.0)), 60.0).initialize(0.0, 60.0)
         w.set_coupler_loads([[1e4, 0.0]], [[-5e3, 0.0]])
         w.do_step(0.203)
         w.take_y_q_2m_peak()
@@ -206,7 +203,7 @@ def test_a_step_redone_from_a_saved_state_books_as_if_the_first_attempt_never_ra
             w.set_state(saved)
         w.set_coupler_loads([[1e4, 0.0]], [[-5e3, 0.0]])
         w.do_step(0.012)
-        out, peak, pace = w.outputs(), w.take_y_q_2m_peak(), w._n_steps % 5
+        out, peak, pace = w.outputs(), w.take_y_q_2m_peak(), w.get_state().n_steps % 5
         w.close()
         return out, peak, pace
     (a, pa, na), (b, pb, nb) = run(True), run(False)
@@ -224,8 +221,7 @@ def test_end_of_a_long_track_is_as_accurate_as_its_start():
     track = load_scenario("benchmark-curved").track
     peaks = []
     for s0 in (23990.0, 23990.0 + 24430.0):
-        w = DetailedWagon(track, speed_kmh=60.0)
-        w.initialize(0.0, s0, 0.0)
+        w = DriveRig(DetailedWagon(track), 60.0).initialize(0.0, s0)
         q = []
         for _ in range(100):
             w.do_step(0.1)
@@ -240,8 +236,8 @@ def test_curving_resistance_from_eq3_or_from_the_contact_alone():
     """On an arc, "eq3" adds the paper's eq. 3 (6116/R N per tonne) to the carbody's running resistance and
     "contact" leaves it to the creep forces: the same first step differs by exactly that; a mixed run's wagon
     takes the scenario's choice; anything else is refused with the field and the choices."""
-    from ltd_core.resistance import CURVING_N_PER_KG_M, V_REST
     from cosim.simulation import WAGON_MODELS
+    from ltd_core.resistance import CURVING_N_PER_KG_M, V_REST
     from scenarios.loader import load_scenario
     res = {}
     for how in ("eq3", "contact"):

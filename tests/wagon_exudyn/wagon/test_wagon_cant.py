@@ -5,9 +5,10 @@ import pytest
 
 from scenarios.loader import load_scenario
 from wagon_exudyn.wagon import forces as wf
-from wagon_exudyn.wheel_rail.contact_kernel import OUT
-from wagon_exudyn.wagon.side_bearer import side_bearer_force, side_bearer_force_numpy
 from wagon_exudyn.wagon.model import DetailedWagon
+from wagon_exudyn.wagon.run import DriveRig
+from wagon_exudyn.wagon.side_bearer import side_bearer_force, side_bearer_force_numpy
+from wagon_exudyn.wheel_rail.contact_kernel import OUT
 
 #: Entry of the R = 200 m curve of benchmark-curved: a 30 m clothoid with a 0-160 mm linear cant ramp.
 RAMP_START = 24020.0
@@ -26,9 +27,9 @@ def _axle_roll_residual(wagon, axle):
     m_contact = wheels[2 * axle, OUT.index("mx")] + wheels[2 * axle + 1, OUT.index("mx")]
     m_boxes = 0.0
     for k, y in ((2 * axle, -wagon.p.journal_half_spacing), (2 * axle + 1, wagon.p.journal_half_spacing)):
-        obj = wagon.primary_springs[k]
-        fz = wagon._mbs.GetObjectOutput(obj, exu.OutputVariableType.ForceLocal)[2]
-        tx = wagon._mbs.GetObjectOutput(obj, exu.OutputVariableType.TorqueLocal)[0]
+        obj, mbs = wagon.assembly.primary_springs[k], wagon.assembly.mbs
+        fz = mbs.GetObjectOutput(obj, exu.OutputVariableType.ForceLocal)[2]
+        tx = mbs.GetObjectOutput(obj, exu.OutputVariableType.TorqueLocal)[0]
         m_boxes += y * fz + tx
     return m_contact + m_boxes, m_contact
 
@@ -36,9 +37,8 @@ def _axle_roll_residual(wagon, axle):
 def test_wheel_loads_on_a_cant_ramp_balance_the_wheelset(track):
     """At 60 km/h on the R 200 m entry ramp the rail plane under a wheelset rolls at 0.06 rad/s. The wheel
     loads reported must be those the solver balanced: the roll moments on each leading wheelset close to
-    2 % (they did not, by 110 kN m, while the outputs read the state one solver step behind its time)."""
-    w = DetailedWagon(track, speed_kmh=60.0)
-    w.initialize(0.0, RAMP_START - 10.0, 0.0)
+    2 % (outputs that read the state one solver step behind its time miss it by 110 kN m)."""
+    w = DriveRig(DetailedWagon(track), 60.0).initialize(0.0, RAMP_START - 10.0)
     try:
         w.do_step(1.0)                    # axles 1-3 on the ramp
         for axle, loaded in ((0, 5e4), (1, 3e4), (2, 1e4)):
@@ -68,11 +68,10 @@ def test_carbody_roll_is_held_by_the_side_bearers_under_cant_excess(track):
     """At 10 km/h in the R 200 m curve (160 mm cant: 1.0 m/s^2 of cant excess) the carbody leans inwards
     onto its side bearers; they go solid, so its roll on the bolsters stays near travel / half spacing
     (25 mrad) instead of the 0.13-0.22 rad of a carbody resting on linear side-bearer springs alone."""
-    w = DetailedWagon(track, speed_kmh=10.0)
-    w.initialize(0.0, RAMP_START + 40.0, 0.0)
+    w = DriveRig(DetailedWagon(track), 10.0).initialize(0.0, RAMP_START + 40.0)
     try:
         w.do_step(8.0)
-        q, _ = w._body_state()
+        q, _ = w.body_coordinates()
         rel = [q[6 * wf.CARBODY + 3] - q[6 * b + 3] for b in wf.BOLSTERS]
         limit = w.p.side_bearer_travel / w.p.side_bearer_half_spacing
         for r in rel:

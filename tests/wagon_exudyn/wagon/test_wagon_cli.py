@@ -31,7 +31,7 @@ def test_wagon_command_rejects_speed_above_the_limit(tmp_path, capsys):
 @pytest.mark.slow
 def test_extreme_buff_derails_with_a_clear_message(tmp_path, capsys):
     """12 MN of buff (three times a draft gear's capacity) entering the R = 200 m curve lifts a wheel of the
-    front bogie off the rail: the run stops. (With the side bearers going solid, 8 MN no longer derails.)"""
+    front bogie off the rail: the run stops. (With the side bearers going solid, 8 MN does not derail it.)"""
     out = tmp_path / "d.h5"
     with pytest.raises(SystemExit):
         main(["wagon", "benchmark-curved", "--s-start", "23990", "--s-end", "24200", "--coupler-force-kn", "-12000",

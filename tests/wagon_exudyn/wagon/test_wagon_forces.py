@@ -9,8 +9,9 @@ from scipy.spatial.transform import Rotation
 
 from ltd_core.track import Section, Track
 from wagon_exudyn.wagon import forces as wf
+from wagon_exudyn.wagon.frame import RAIL_SPACING
+from wagon_exudyn.wagon.model import DetailedWagon
 from wagon_exudyn.wheel_rail.contact_kernel import contact_forces_reference
-from wagon_exudyn.wagon.model import RAIL_SPACING, DetailedWagon
 
 RADIUS, CANT, V = 300.0, 0.1, 15.0
 
@@ -37,7 +38,7 @@ def _exact_projection(track, gx, gy, s_guess):
 
 
 def test_track_under_matches_the_exact_projection(wagon):
-    tb, track = wagon._tb, wagon.track
+    tb, track = wagon.frame.tables, wagon.track
     s_f = 137.3
     x0, y0, h0 = (float(a) for a in track.centre_line(s_f))
     for px, py in ((5.4, 0.02), (-5.4, -0.01), (3.7, 0.0), (0.0, 0.05)):
@@ -52,7 +53,7 @@ def test_track_under_matches_the_exact_projection(wagon):
 
 def _state(wagon, t=None):
     rng = np.random.default_rng(3)
-    q, qt = wagon._body_state()
+    q, qt = wagon.body_coordinates()
     q = q + rng.normal(0, 1e-4, q.size)
     qt = qt + rng.normal(0, 1e-2, qt.size)
     return q, qt
@@ -64,14 +65,15 @@ def test_wheelset_states_against_numpy(wagon):
     q, qt = _state(wagon)
     t = wagon.time
     f, wheels, work = np.zeros(wf.N_COORD), np.zeros((8, 12)), np.zeros((8, wf.N_WORK))
-    wf.generalized_forces(q, qt, t, *wagon._args(), f, wheels, work)
+    law = wagon.force_law_arguments
+    wf.generalized_forces(q, qt, t, law, f, wheels, work)
     track = wagon.track
-    s_f, v_f = wagon._frame_at(t)
+    s_f, v_f = wagon.frame.at(t)
     x0, y0, h0 = (float(a) for a in track.centre_line(s_f))
     om = float(track.curvature(s_f)) * v_f
     moments_at_v_over_r0 = []
     for w, b in enumerate(wf.WHEELSETS):
-        r = wagon._ref[b] + q[6 * b:6 * b + 3]
+        r = law.ref[b] + q[6 * b:6 * b + 3]
         ang, angt = q[6 * b + 3:6 * b + 6], qt[6 * b + 3:6 * b + 6]
         gx = x0 + r[0] * math.cos(h0) - r[1] * math.sin(h0)
         gy = y0 + r[0] * math.sin(h0) + r[1] * math.cos(h0)
@@ -101,7 +103,8 @@ def test_wheelset_states_against_numpy(wagon):
             return np.array([head + list(w_nospin + spin * axle)] * 2)
 
         def axle_moment(spin):          # the creep forces' moment about the axle, numpy oracle of the kernel
-            out = contact_forces_reference(wagon.table, wagon._side[2 * w:2 * w + 2], rows(spin), wagon._cparams)
+            out = contact_forces_reference(wagon.table, law.wheel_sides[2 * w:2 * w + 2], rows(spin),
+                                           law.contact_params)
             return float(np.sum(out[:, 3:6] @ axle))
         # quasi-static spin: where that moment vanishes (the kernel takes secant steps from v / r0)
         spin0 = Rotation.from_euler("Z", psi).inv().apply(vabs)[0] / wagon.rolling_radius()
@@ -125,13 +128,12 @@ def test_dalembert_force_of_a_body_carried_by_the_frame_on_the_arc():
     """A body at rest in the frame on a circular arc feels -m kappa v^2 laterally (nothing else)."""
     track = Track([Section.arc(1000.0, RADIUS, 30.0, 0.0)], planar=True)
     w = DetailedWagon(track, resistance=False)
-    w._build(400.0, V)
-    w._frame[:] = (0.0, 400.0, V, 0.0)
+    law = w.force_law_arguments._replace(frame=np.array([0.0, 400.0, V, 0.0]))
     q = np.zeros(wf.N_COORD)
     qt = np.zeros(wf.N_COORD)
     f, wheels, work = np.zeros(wf.N_COORD), np.zeros((8, 12)), np.zeros((8, wf.N_WORK))
-    wf.generalized_forces(q, qt, 0.0, *w._args(), f, wheels, work)
-    m = w._mass[wf.CARBODY]
+    wf.generalized_forces(q, qt, 0.0, law, f, wheels, work)
+    m = w.layout.masses[wf.CARBODY]
     assert f[1] == pytest.approx(-m * V * V / RADIUS, rel=1e-9)
     assert f[0] == pytest.approx(0.0, abs=1e-6 * m)
 
@@ -141,18 +143,18 @@ def test_jacobian_against_central_differences(wagon):
     differences of the forces."""
     q, qt = _state(wagon)
     t = wagon.time
-    args = wagon._args()
+    law = wagon.force_law_arguments
     n = wf.N_COORD
     jac = np.zeros((n, n))
     scratch = (np.zeros(n), np.zeros(n), np.zeros((8, 12)), np.zeros((8, wf.N_WORK)))
-    wf.jacobian(q.copy(), qt.copy(), t, *args, wagon._cols, wagon._vcols, 1.0, 0.0, jac, *scratch)
+    wf.jacobian(q.copy(), qt.copy(), t, law, 1.0, 0.0, jac, *scratch)
     f_p, f_m = np.zeros(n), np.zeros(n)
-    for c in wagon._cols[::5]:
+    for c in law.jacobian_columns[::5]:
         dq = np.zeros(n)
         h = 1e-7
         dq[c] = h
-        wf.generalized_forces(q + dq, qt, t, *args, f_p, scratch[2], scratch[3])
-        wf.generalized_forces(q - dq, qt, t, *args, f_m, scratch[2], scratch[3])
+        wf.generalized_forces(q + dq, qt, t, law, f_p, scratch[2], scratch[3])
+        wf.generalized_forces(q - dq, qt, t, law, f_m, scratch[2], scratch[3])
         ref = -(f_p - f_m) / (2 * h)
         scale = max(np.max(np.abs(ref)), 1.0)
         assert np.max(np.abs(jac[:, c] - ref)) < 2e-2 * scale, c

@@ -122,21 +122,21 @@ def test_detailed_wagon_between_given_neighbours_follows_them():
             if o["time"] > 2.5:
                 net.append((o["coupler_force"][0, 0] + o["coupler_force"][1, 0], o["a"], o["resistance"]))
             if i == 300:
-                saved, q_saved = w.get_state(), w._body_state()[0]
+                saved, q_saved = w.get_state(), w.body_coordinates()[0]
         v_end = neighbours(4.0)[1]
         assert abs(o["v"] - v_end) < 0.05
         f, a, r = np.array(net).T
         m = w.p.total_mass
         assert np.mean(f) == pytest.approx(m * np.mean(a) - np.mean(r), rel=0.05)
         assert np.mean(a) == pytest.approx(0.3, rel=0.1)
-        q_end = w._body_state()[0]
+        q_end = w.body_coordinates()[0]
         w.set_state(saved)
-        assert np.array_equal(w._body_state()[0], q_saved)        # the body coordinates are restored
+        assert np.array_equal(w.body_coordinates()[0], q_saved)        # the body coordinates are restored
         for i in range(301, 400):
             t = 0.01 * i
             d, v = neighbours(t)
             w.set_neighbour_kinematics(front=(s0 + off + d, v), rear=(s0 - off + d, v))
             w.do_step(0.01)
-        assert np.max(np.abs(w._body_state()[0] - q_end)) < 1e-5
+        assert np.max(np.abs(w.body_coordinates()[0] - q_end)) < 1e-5
     finally:
         w.close()

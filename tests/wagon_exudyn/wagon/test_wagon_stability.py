@@ -11,8 +11,9 @@ import numpy as np
 import pytest
 
 from wagon_exudyn.wagon import forces as wf
-from wagon_exudyn.wagon.parameters import freight_wagon
 from wagon_exudyn.wagon.model import DetailedWagon
+from wagon_exudyn.wagon.parameters import freight_wagon
+from wagon_exudyn.wagon.run import DriveRig
 
 from .test_wagon import perturb, straight_track
 
@@ -20,8 +21,7 @@ from .test_wagon import perturb, straight_track
 def lateral_amplitudes(parameters, speed_kmh, seconds=12):
     """Half peak-to-peak of the carbody yaw [rad] and the leading wheelset's lateral displacement [m] in each
     second after a 2 mrad carbody yaw kick on straight track at ``speed_kmh``: array (seconds, 2)."""
-    w = DetailedWagon(straight_track(length=3000.0, limit=30.0), parameters, speed_kmh=speed_kmh)
-    w.initialize(0.0, 50.0, 0.0)
+    w = DriveRig(DetailedWagon(straight_track(length=3000.0, limit=30.0), parameters), speed_kmh).initialize(0.0, 50.0)
     perturb(w, wf.CARBODY, 5, 2e-3)
     out = []
     try:
@@ -29,7 +29,7 @@ def lateral_amplitudes(parameters, speed_kmh, seconds=12):
             yaw, lat = [], []
             for _ in range(50):
                 w.do_step(0.02)
-                q = w._body_state()[0]
+                q = w.body_coordinates()[0]
                 yaw.append(q[6 * wf.CARBODY + 5])
                 lat.append(q[6 * wf.WHEELSETS[0] + 1])
             out.append((np.ptp(yaw) / 2, np.ptp(lat) / 2))

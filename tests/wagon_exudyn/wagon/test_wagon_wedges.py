@@ -11,15 +11,15 @@ from scipy.spatial.transform import Rotation
 
 from ltd_core.errors import ModelError
 from wagon_exudyn.wagon import forces as wf
-from wagon_exudyn.wedges import equivalent as we
+from wagon_exudyn.wagon.frame import RAIL_SPACING
+from wagon_exudyn.wagon.model import DetailedWagon
 from wagon_exudyn.wagon.parameters import G, freight_wagon
-from wagon_exudyn.wagon.model import RAIL_SPACING, DetailedWagon
+from wagon_exudyn.wagon.run import DriveRig
+from wagon_exudyn.wedges import equivalent as we
 from wagon_exudyn.wedges.parameters import barber_32_5t
 
 from .test_wagon import perturb, straight_track
 
-#: Position of the wedges' stick-slip state in DetailedWagon.get_state()
-WEDGE_STATE = 10
 #: The stick-slip law (the wagon's default is the regularised law: see wagon_exudyn.wagon.parameters)
 STICK_SLIP = freight_wagon().replace(wedge_law="elastoplastic")
 
@@ -29,14 +29,15 @@ def strokes_numpy(w, q):
     rotations: the bolster's material point at the nest relative to the side frame's, along the side frame's
     z and y axes."""
     seat = w.p.spring_seat_height
+    ref = w.layout.positions
     out = []
     for sfi, sf in enumerate(wf.SIDE_FRAMES):
         bol = wf.BOLSTERS[sfi // 2]
-        point = np.array([w._ref[sf, 0], w._ref[sf, 1], seat])
+        point = np.array([ref[sf, 0], ref[sf, 1], seat])
         rot_b = Rotation.from_euler("XYZ", q[6 * bol + 3:6 * bol + 6])
         rot_s = Rotation.from_euler("XYZ", q[6 * sf + 3:6 * sf + 6])
-        p_b = w._ref[bol] + q[6 * bol:6 * bol + 3] + rot_b.apply(point - w._ref[bol])
-        p_s = w._ref[sf] + q[6 * sf:6 * sf + 3] + rot_s.apply(point - w._ref[sf])
+        p_b = ref[bol] + q[6 * bol:6 * bol + 3] + rot_b.apply(point - ref[bol])
+        p_s = ref[sf] + q[6 * sf:6 * sf + 3] + rot_s.apply(point - ref[sf])
         out.append([rot_s.apply([0.0, 0.0, 1.0]) @ (p_b - p_s), rot_s.apply([0.0, 1.0, 0.0]) @ (p_b - p_s)])
     return np.array(out)
 
@@ -53,8 +54,7 @@ def kicked_wagon(amplitude=2e-3, lateral=0.0):
     """A wagon running at 60 km/h on straight track whose carbody starts ``amplitude`` m high and rolled by
     ``amplitude`` rad (and ``lateral`` m to the left): its wedges slide in extension, stick, slide in
     compression and stick again."""
-    w = DetailedWagon(straight_track(), STICK_SLIP, speed_kmh=60.0)
-    w.initialize(0.0, 100.0, 0.0)
+    w = DriveRig(DetailedWagon(straight_track(), STICK_SLIP), 60.0).initialize(0.0, 100.0)
     perturb(w, wf.CARBODY, 2, amplitude)
     perturb(w, wf.CARBODY, 3, amplitude)
     if lateral:
@@ -70,8 +70,7 @@ def test_parameter_set_and_control_spring_preload():
     assert dataclasses.replace(wp, spring_preload=barber_32_5t().spring_preload) == barber_32_5t()
     assert wp.spring_preload == pytest.approx(393e3 * 302.2e3 / 6.3e6, rel=1e-3)
     w = DetailedWagon(straight_track(), p)
-    w._build(100.0, 0.0)
-    assert np.array_equal(w._wedge_p, we.EquivalentWedge.from_parameters(wp, smoothing=0.005).packed)
+    assert np.array_equal(w.force_law_arguments.wedge, we.EquivalentWedge.from_parameters(wp, smoothing=0.005).packed)
     # the column faces' lateral friction: mu1 0.35 / 0.40, both faces' 0.8 GN/m in series for each of 2 wedges
     eq = w.wedge
     assert (eq.column_friction, eq.column_friction_static) == (0.35, 0.40)
@@ -88,24 +87,24 @@ def test_parameter_set_and_control_spring_preload():
 def test_stroke_against_rigid_body_kinematics():
     """The compiled stroke and its rate equal the scipy computation for a perturbed state; a wagon turned
     bodily (rolled by the 0.107 rad of 160 mm cant about the track centre line, and yawed) has no stroke, where
-    the interim element's linearised stroke (bolster centre height plus roll times the nest's lever, less the
-    side frame's height) reads 0.15 m (1 - cos phi) + 1 m (phi - sin phi) = 1.06 mm, six times the wedges'
+    a stroke linearised in the roll (bolster centre height plus roll times the nest's lever, less the side
+    frame's height) reads 0.15 m (1 - cos phi) + 1 m (phi - sin phi) = 1.06 mm, six times the wedges'
     stick range from limit to limit (0.17 mm)."""
     w = DetailedWagon(straight_track(), STICK_SLIP)
-    w._build(100.0, 0.0)
+    ref = w.layout.positions
     seat = w.p.spring_seat_height
     phi = math.asin(0.16 / RAIL_SPACING)
     turn = Rotation.from_euler("ZX", [0.05, phi])            # yaw about z after the roll about x
     q = np.zeros(wf.N_COORD)
     for b in range(wf.N_BODIES):
-        q[6 * b:6 * b + 3] = turn.apply(w._ref[b]) - w._ref[b]
+        q[6 * b:6 * b + 3] = turn.apply(ref[b]) - ref[b]
         q[6 * b + 3:6 * b + 6] = turn.as_euler("XYZ")
-    z = np.array([wf.wedge_stroke(q, np.zeros(wf.N_COORD), w._ref, sfi, seat)[:4:2] for sfi in range(4)])
+    z = np.array([wf.wedge_stroke(q, np.zeros(wf.N_COORD), ref, sfi, seat)[:4:2] for sfi in range(4)])
     assert np.max(np.abs(z)) < 1e-15
     bol, sf = wf.BOLSTERS[0], wf.SIDE_FRAMES[0]
     rolled = Rotation.from_euler("X", phi)
-    linearised = (rolled.apply(w._ref[bol])[2] - w._ref[bol, 2]) - (rolled.apply(w._ref[sf])[2] - w._ref[sf, 2]) \
-        + phi * w._ref[sf, 1]
+    linearised = (rolled.apply(ref[bol])[2] - ref[bol, 2]) - (rolled.apply(ref[sf])[2] - ref[sf, 2]) \
+        + phi * ref[sf, 1]
     assert linearised == pytest.approx(-0.15 * (1 - math.cos(phi)) - (phi - math.sin(phi)), rel=1e-9)
     eq = w.wedge
     stick_range = ((eq.friction_compression_static + eq.friction_extension_static) * eq.n_wedges
@@ -115,7 +114,7 @@ def test_stroke_against_rigid_body_kinematics():
     rng = np.random.default_rng(5)
     qp = rng.normal(0.0, 2e-3, wf.N_COORD)
     qtp = rng.normal(0.0, 1e-1, wf.N_COORD)
-    out = np.array([wf.wedge_stroke(qp, qtp, w._ref, sfi, seat)[:4] for sfi in range(4)])
+    out = np.array([wf.wedge_stroke(qp, qtp, ref, sfi, seat)[:4] for sfi in range(4)])
     z_ref = strokes_numpy(w, qp)
     np.testing.assert_allclose(out[:, 0::2], z_ref, rtol=0, atol=1e-14)
     assert np.min(np.max(np.abs(z_ref), axis=0)) > 1e-3
@@ -133,27 +132,26 @@ def test_wedge_force_does_virtual_work_along_the_columns():
     w = kicked_wagon(lateral=2e-3)
     try:
         w.do_step(0.004)
-        q, qt = w._body_state()
+        q, qt = w.body_coordinates()
         rng = np.random.default_rng(9)            # turned bodies: every coordinate takes part
         q = q + rng.normal(0.0, 1e-2, q.size)
-        args = list(w._args())
+        law = w.force_law_arguments
+        out = law.wedge_out                       # the force law writes the wedges' strokes and forces there
         n = wf.N_COORD
         f, f0, wheels, work = np.zeros(n), np.zeros(n), np.zeros((8, 12)), np.zeros((8, wf.N_WORK))
-        wf.generalized_forces(q, qt, w.time, *args, f, wheels, work)
-        friction, lateral = w._wedge_out[:, 2].copy(), w._wedge_out[:, 5].copy()
+        wf.generalized_forces(q, qt, w.time, law, f, wheels, work)
+        friction, lateral = out[:, 2].copy(), out[:, 5].copy()
         assert np.min(np.abs(friction)) > 1e3 and np.min(np.abs(lateral)) > 1e3
         # the same state with the wedges stuck at their strokes: no friction
-        idx = next(i for i, a in enumerate(args) if a is w._wedge_state)
-        free = np.column_stack([w._wedge_out[:, 0], np.zeros(4), w._wedge_out[:, 3], np.zeros(4)])
-        args[idx] = free
-        wf.generalized_forces(q, qt, w.time, *args, f0, wheels, work)
-        assert np.max(np.abs(w._wedge_out[:, [2, 5]])) == 0.0
+        free = np.column_stack([out[:, 0], np.zeros(4), out[:, 3], np.zeros(4)])
+        wf.generalized_forces(q, qt, w.time, law._replace(wedge_state=free), f0, wheels, work)
+        assert np.max(np.abs(out[:, [2, 5]])) == 0.0
         df = f - f0
         seat = w.p.spring_seat_height
         expected = np.zeros(n)
         for sfi, sf in enumerate(wf.SIDE_FRAMES):
             bol = wf.BOLSTERS[sfi // 2]
-            point = np.array([w._ref[sf, 0], w._ref[sf, 1], seat])
+            point = np.array([law.ref[sf, 0], law.ref[sf, 1], seat])
             rot_s = Rotation.from_euler("XYZ", q[6 * sf + 3:6 * sf + 6])
             force = friction[sfi] * rot_s.apply([0.0, 0.0, 1.0]) + lateral[sfi] * rot_s.apply([0.0, 1.0, 0.0])
             for body, sign in ((bol, 1.0), (sf, -1.0)):
@@ -161,7 +159,7 @@ def test_wedge_force_does_virtual_work_along_the_columns():
                     def p_at(dq):
                         qq = q[6 * body:6 * body + 6].copy()
                         qq[c] += dq
-                        return qq[:3] + Rotation.from_euler("XYZ", qq[3:]).apply(point - w._ref[body])
+                        return qq[:3] + Rotation.from_euler("XYZ", qq[3:]).apply(point - law.ref[body])
                     dp = (p_at(1e-6) - p_at(-1e-6)) / 2e-6
                     expected[6 * body + c] += sign * (force @ dp)
         np.testing.assert_allclose(df, expected, rtol=0, atol=1e-6 * np.max(np.abs(friction)))
@@ -194,13 +192,13 @@ def test_running_wedge_force_equals_the_kernel_over_the_stroke_history():
     kilonewtons off: the check sees when the state advances."""
     w = kicked_wagon(lateral=2e-3)
     try:
-        p = w._wedge_p
-        strokes = [strokes_numpy(w, w._body_state()[0])]
+        p = w.force_law_arguments.wedge
+        strokes = [strokes_numpy(w, w.body_coordinates()[0])]
         got = []
         for _ in range(100):
             w.do_step(w.step_size)
             out = w.wedge_forces()
-            strokes.append(strokes_numpy(w, w._body_state()[0]))
+            strokes.append(strokes_numpy(w, w.body_coordinates()[0]))
             np.testing.assert_allclose(out["stroke"], strokes[-1][:, 0], rtol=0, atol=1e-14)
             np.testing.assert_allclose(out["lateral_stroke"], strokes[-1][:, 1], rtol=0, atol=1e-14)
             got.append([out["friction"], out["lateral_friction"], out["slip"], out["lateral_slip"]])
@@ -242,16 +240,16 @@ def test_wagon_at_rest_keeps_its_wedges_stuck():
 
 def test_regularised_law_runs_without_state():
     """The regularised law: friction from the strokes' rates, the state untouched, the kernels' values."""
-    w = DetailedWagon(straight_track(), freight_wagon().replace(wedge_law="regularised"), speed_kmh=60.0)
-    w.initialize(0.0, 100.0, 0.0)
+    w = DriveRig(DetailedWagon(straight_track(), freight_wagon().replace(wedge_law="regularised")),
+                 60.0).initialize(0.0, 100.0)
     perturb(w, wf.CARBODY, 2, 2e-3)
     perturb(w, wf.CARBODY, 1, 2e-3)
     try:
-        state0 = w._wedge_state.copy()
+        state0 = w.get_state().wedges
         w.do_step(0.005)
         wd = w.wedge_forces()
-        assert np.array_equal(w._wedge_state, state0)
-        p = w._wedge_p
+        assert np.array_equal(w.get_state().wedges, state0)
+        p = w.force_law_arguments.wedge
         np.testing.assert_allclose(wd["friction"], we.regularised_friction_numpy(wd["stroke"], wd["rate"], p)[0],
                                    rtol=1e-12, atol=1e-9)
         ref = we.regularised_lateral_friction_numpy(wd["stroke"], wd["rate"], wd["lateral_rate"], p)[0]
@@ -281,9 +279,9 @@ def test_save_restore_carries_the_stick_slip_state():
                 out.append([wd["stroke"], wd["slip"], wd["friction"]])
             return np.array(out)
         a = run()
-        after = w._wedge_state.copy()
+        after = w.get_state().wedges
         w.set_state(saved)
-        assert np.array_equal(w._wedge_state, saved[WEDGE_STATE])
+        assert np.array_equal(w.get_state().wedges, saved.wedges)
         restored = w.wedge_forces()
         assert all(np.array_equal(restored[k], at_save[k]) for k in at_save)
         b = run()
@@ -291,9 +289,7 @@ def test_save_restore_carries_the_stick_slip_state():
         np.testing.assert_allclose(a[:, 0], b[:, 0], rtol=0, atol=1e-2 * np.ptp(a[:, 0]))
         assert set(np.unique(a[:, 1])) == {-1.0, 0.0}
         # without the wedge state: the wedges' anchors of the later time
-        broken = list(saved)
-        broken[WEDGE_STATE] = after
-        w.set_state(tuple(broken))
+        w.set_state(dataclasses.replace(saved, wedges=after))
         c = run()
         assert np.max(np.abs(c[:, 2] - a[:, 2])) > 1e3
     finally:
@@ -307,19 +303,19 @@ def test_jacobian_leaves_out_only_rates_the_forces_do_not_depend_on():
     w = kicked_wagon(lateral=2e-3)
     try:
         w.do_step(0.004)
-        q, qt = w._body_state()
-        skipped = sorted(set(w._cols) - set(w._vcols))
+        q, qt = w.body_coordinates()
+        law = w.force_law_arguments
+        skipped = sorted(set(law.jacobian_columns) - set(law.jacobian_rate_columns))
         assert len(skipped) == 14
         n = wf.N_COORD
         f_p, f_m, wheels, work = np.zeros(n), np.zeros(n), np.zeros((8, 12)), np.zeros((8, wf.N_WORK))
         for c in skipped:
             dqt = np.zeros(n)
             dqt[c] = 1e-4
-            wf.generalized_forces(q, qt + dqt, w.time, *w._args(), f_p, wheels, work)
-            wf.generalized_forces(q, qt - dqt, w.time, *w._args(), f_m, wheels, work)
+            wf.generalized_forces(q, qt + dqt, w.time, law, f_p, wheels, work)
+            wf.generalized_forces(q, qt - dqt, w.time, law, f_m, wheels, work)
             assert np.max(np.abs(f_p - f_m)) / 2e-4 < 100.0, c
     finally:
         w.close()
-    r = DetailedWagon(straight_track(), freight_wagon().replace(wedge_law="regularised"))
-    r._build(100.0, 0.0)
-    assert np.array_equal(r._vcols, r._cols)
+    r = DetailedWagon(straight_track(), freight_wagon().replace(wedge_law="regularised")).force_law_arguments
+    assert np.array_equal(r.jacobian_rate_columns, r.jacobian_columns)
