@@ -140,15 +140,14 @@ def test_each_wagon_unit_restores_its_state(wagons, kind):
     assert (after.time, after.s, after.v) == (before.time, before.s, before.v)
 
 
-@pytest.mark.parametrize("kind", ["standin", "process", pytest.param("detailed", marks=pytest.mark.xfail(
-    strict=True, reason="DetailedWagon.get_state becomes a dataclass (WagonState) in model.py's own rework; "
-                        "remove this mark when it has"))])
+@pytest.mark.parametrize("kind", ["standin", "process", "detailed"])
 def test_each_wagon_units_state_is_a_dataclass_with_the_step_first(wagons, kind):
     """A wagon in its own process passes its unit's state through as it is."""
     from wagon_exudyn.units.standin import StandInState
+    from wagon_exudyn.wagon.state import WagonState
     saved = wagons(kind)[0].get_state()
     assert dataclasses.is_dataclass(saved) and dataclasses.fields(saved)[0].name == "step"
-    assert isinstance(saved, StandInState) or kind == "detailed"
+    assert isinstance(saved, WagonState if kind == "detailed" else StandInState)
 
 
 def test_a_renamed_parameter_does_not_conform(curved):
