@@ -145,8 +145,15 @@ def _wagon(args):
 
 def _driver(args):
     from ltd_core.driver import derive_schedule
-    from scenarios.schedule_text import format_schedule, write_schedule
+    from scenarios.schedule_text import check_schedule_target, format_schedule, write_schedule
+    from scenarios.schema import ScenarioError
     sc = _load(args)
+    if args.write:
+        check_schedule_target(args.write)        # before the drive, which takes a while
+    lowest = round(min(sec.speed_limit for sec in sc.track.sections) * 3.6, 9)     # km/h as in the file
+    if args.margin_kmh >= lowest:
+        raise ScenarioError(f"--margin-kmh: {args.margin_kmh:g} is not allowed; it must be below the lowest speed "
+                            f"limit of the track ({lowest:g} km/h), or the driver never starts")
     sched = derive_schedule(sc.consist, sc.track, front_position=sc.front_position,
                             remote_delay=sc.driver.remote_delay, remote_locomotives=sc.driver.remote_locomotives,
                             dt=sc.dt, t_end=sc.t_end, margin=args.margin_kmh / 3.6,
@@ -229,11 +236,27 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     s.set_defaults(func=_wagon)
 
+    def number(low, open_low):
+        """An argparse type: a finite number >= low (> low with open_low)."""
+        import math
+
+        def parse(text):
+            try:
+                x = float(text)
+            except ValueError:
+                raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+            if not (math.isfinite(x) and (x > low if open_low else x >= low)):
+                raise argparse.ArgumentTypeError(f"{text} is not allowed; it must be a finite number "
+                                                 f"{'>' if open_low else '>='} {low:g}")
+            return x
+        return parse
+
     s = sub.add_parser("driver", help="derive a notch schedule from the speed limits (driver model)")
     s.add_argument("scenario")
-    s.add_argument("--margin-kmh", type=float, default=3.0, help="speed margin below the limits (default 3)")
-    s.add_argument("--decel", type=float, default=0.05, help="planned deceleration to lower limits, m/s^2")
-    s.add_argument("--handle-interval-s", type=float, default=4.0, help="time between one-notch handle moves")
+    s.add_argument("--margin-kmh", type=number(0, False), default=3.0, help="speed margin below the limits (default 3)")
+    s.add_argument("--decel", type=number(0, True), default=0.05, help="planned deceleration to lower limits, m/s^2")
+    s.add_argument("--handle-interval-s", type=number(0, True), default=4.0,
+                   help="time between one-notch handle moves")
     s.add_argument("--write", metavar="TOML", help="write the schedule into this scenario file's [driver] table")
     s.set_defaults(func=_driver)
 

@@ -25,21 +25,30 @@ import numpy as np
 from ltd_core.errors import ModelError
 
 
-def _check_curve(name: str, points, *, signed: bool) -> np.ndarray:
-    """Validate a force-deflection table ``[(x [m], F [N]), ...]`` and return it as an (n, 2) array."""
-    arr = np.asarray(points, dtype=float)
+def check_curve(name: str, points, *, signed: bool, units=("m", "N")) -> np.ndarray:
+    """Validate a force-deflection table ``[(x, F), ...]`` and return it as an (n, 2) array.
+
+    The table is checked in the units it is given in (``units``: the names of the deflection and force units,
+    for the messages), so that a scenario file's table in mm and kN is reported in mm and kN.
+    """
+    ux, uf = units
+    try:
+        arr = np.asarray(points, dtype=float)
+    except (TypeError, ValueError):
+        raise ModelError(f"{name}: {points!r} is not allowed; it must be (deflection [{ux}], force [{uf}]) "
+                         "pairs of numbers") from None
     if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] < 2:
-        raise ModelError(f"{name}: needs at least two (deflection, force) points, got shape {arr.shape}")
+        raise ModelError(f"{name}: needs at least two (deflection [{ux}], force [{uf}]) points, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise ModelError(f"{name}: all points must be finite numbers")
     x, f = arr[:, 0], arr[:, 1]
     if np.any(np.diff(x) <= 0):
-        raise ModelError(f"{name}: deflections {x.tolist()} must be strictly increasing")
+        raise ModelError(f"{name}: deflections {x.tolist()} {ux} must be strictly increasing")
     if np.any(np.diff(f) < 0):
-        raise ModelError(f"{name}: forces {f.tolist()} must not decrease with deflection (a stable spring)")
+        raise ModelError(f"{name}: forces {f.tolist()} {uf} must not decrease with deflection (a stable spring)")
     if not signed:
         if x[0] != 0.0 or f[0] != 0.0:
-            raise ModelError(f"{name}: the first point must be (0, 0), got ({x[0]}, {f[0]})")
+            raise ModelError(f"{name}: the first point must be (0, 0), got ({x[0]:g} {ux}, {f[0]:g} {uf})")
     elif not (x[0] < 0.0 < x[-1]):
         raise ModelError(f"{name}: a signed curve must span negative (buff) and positive (draft) deflection")
     return arr
@@ -64,8 +73,8 @@ class FrictionDraftGear:
     name: str = "friction draft gear"
 
     def __post_init__(self):
-        lo = _check_curve(f"{self.name}.loading", self.loading, signed=False)
-        un = _check_curve(f"{self.name}.unloading", self.unloading, signed=False)
+        lo = check_curve(f"{self.name}.loading", self.loading, signed=False)
+        un = check_curve(f"{self.name}.unloading", self.unloading, signed=False)
         if not self.locked_stiffness > 0:
             raise ModelError(f"{self.name}.locked_stiffness: {self.locked_stiffness} N/m is not allowed; it must be > 0")
         xs = np.union1d(lo[:, 0], un[:, 0])
@@ -94,7 +103,7 @@ class PiecewiseLinearSpring:
     name: str = "piecewise-linear spring"
 
     def __post_init__(self):
-        _check_curve(f"{self.name}.points", self.points, signed=True)
+        check_curve(f"{self.name}.points", self.points, signed=True)
 
     def envelopes(self, n_series: int):
         arr = np.asarray(self.points, float)
@@ -159,6 +168,15 @@ class ConnectionType:
     def tables(self):
         """(x, lower, upper, k_locked) of the whole connection, x past the slack [m], forces [N]."""
         return self._tables
+
+    @property
+    def max_stiffness(self) -> float:
+        """The largest tangent stiffness [N/m] the connection can show: the steeper of its locked stiffness
+        (between the envelopes) and the steepest segment of either envelope (sliding on it, the end segments
+        continuing beyond the table: the travel-limit wall of a draft gear)."""
+        x, lo, up, k = self._tables
+        dx = np.diff(x)
+        return float(max(k, np.max(np.diff(lo) / dx), np.max(np.diff(up) / dx)))
 
 
 def slack_deflection(delta, half_slack):

@@ -7,6 +7,7 @@ gives those names.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -151,6 +152,55 @@ class Consist:
     def length(self) -> float:
         """Length of the train over the coupler faces [m]."""
         return float(self.array("length").sum())
+
+    def highest_angular_frequency(self) -> float:
+        """An upper bound of the highest angular frequency [rad/s] of the train's longitudinal vibration.
+
+        It sets the step of an explicit integrator: the LTD core's semi-implicit Euler is stable for
+        ``dt * omega < 2`` in every mode (see :mod:`ltd_core.integrator`). Each connection c between vehicles
+        i and j is taken with its largest tangent stiffness k_c (:attr:`ConnectionType.max_stiffness`: locked
+        gear, steepest envelope segment or travel-limit wall), so the bound holds in every state of the
+        nonlinear gears; 0 for a single vehicle.
+
+        Derivation. Linearised, the train is ``M x'' + K x = 0`` with ``M = diag(m_i)`` and
+        ``K = sum_c k_c b_c b_c^T``, ``b_c = e_i - e_j``; its highest angular frequency is
+        ``omega_max^2 = max_x (x^T K x) / (x^T M x)`` (Rayleigh). With ``y_i = sqrt(m_i) x_i``,
+        Cauchy-Schwarz gives ``(x_i - x_j)^2 = (y_i / sqrt(m_i) - y_j / sqrt(m_j))^2
+        <= (1/m_i + 1/m_j) (y_i^2 + y_j^2)``, hence
+
+            x^T K x <= sum_c w_c^2 (y_i^2 + y_j^2) = sum_i y_i^2 sum_{c at i} w_c^2,
+            w_c^2 = k_c (1/m_i + 1/m_j),
+
+        where w_c is the angular frequency of connection c's two vehicles alone, and since
+        ``x^T M x = sum_i y_i^2``:
+
+            omega_max^2 <= max_i sum_{c at i} w_c^2,
+
+        at most two connections per vehicle, so ``omega_max <= sqrt(2) max_c w_c``. The bound is exact for two
+        vehicles (``sqrt(k (1/m1 + 1/m2))``) and for a long uniform chain, whose highest mode (neighbours in
+        antiphase) tends to ``2 sqrt(k/m)`` as the bound gives ``sqrt(2 * 2k/m)``. On a planar track a
+        connection acts along the line between the coupling points, at a small angle to the track: its
+        stiffness along the track is at most k_c.
+        """
+        return math.sqrt(self._chain_bound(np.array([c.max_stiffness for c in self.connections])))
+
+    def highest_damping_rate(self) -> float:
+        """An upper bound [1/s] of the eigenvalues of ``M^-1 C``, the connections' viscous damping (the bound of
+        :meth:`highest_angular_frequency` with the damping coefficients for the stiffnesses): the explicit
+        damping term of the integrator narrows its stable range (see scenarios.loader)."""
+        return self._chain_bound(np.array([c.damping for c in self.connections]))
+
+    def _chain_bound(self, coefficients: np.ndarray) -> float:
+        """``max_i sum_{c at i} a_c (1/m_i + 1/m_j)`` for per-connection coefficients a_c (see
+        :meth:`highest_angular_frequency`)."""
+        if self.n_connections == 0:
+            return 0.0
+        inv_m = 1.0 / self.array("mass")
+        pair = coefficients * (inv_m[:-1] + inv_m[1:])
+        per_vehicle = np.zeros(self.n_vehicles)
+        per_vehicle[:-1] += pair
+        per_vehicle[1:] += pair
+        return float(per_vehicle.max())
 
     def connection_labels(self) -> list[str]:
         """The paper's names: couplers numbered from the front, drawbars numbered from the front too."""

@@ -38,8 +38,12 @@ class Table:
             return default
         return self.data[key]
 
-    def number(self, key, default=_REQUIRED, *, min=None, max=None, min_open=False, integer=False, allow_inf=False):
-        """A finite number (or +inf with ``allow_inf``), optionally bounded (``min_open``: strictly above ``min``)."""
+    def number(self, key, default=_REQUIRED, *, min=None, max=None, min_open=False, integer=False, allow_inf=False,
+               why=""):
+        """A finite number (or +inf with ``allow_inf``), optionally bounded (``min_open``: strictly above ``min``).
+
+        ``why`` says, in the message of a value out of bounds, why the bounds are what they are.
+        """
         val = self.raw(key, default)
         name = self._name(key)
         if val is default and default is not _REQUIRED:
@@ -49,10 +53,15 @@ class Table:
             raise ScenarioError(f"{name}: {val!r} is not allowed; it must be {kind}")
         if not math.isfinite(val) and not (allow_inf and val == math.inf):
             raise ScenarioError(f"{name}: {val!r} is not allowed; it must be a finite number")
-        if min is not None and (val <= min if min_open else val < min):
-            raise ScenarioError(f"{name}: {val!r} is not allowed; it must be {'>' if min_open else '>='} {min}")
-        if max is not None and val > max:
-            raise ScenarioError(f"{name}: {val!r} is not allowed; it must be <= {max}")
+        low = min is not None and (val <= min if min_open else val < min)
+        if low or (max is not None and val > max):
+            if min is not None and max is not None:
+                allowed = f"in {'(' if min_open else '['}{min:g}, {max:g}]"
+            elif low:
+                allowed = f"{'>' if min_open else '>='} {min:g}"
+            else:
+                allowed = f"<= {max:g}"
+            raise ScenarioError(f"{name}: {val!r} is not allowed; it must be {allowed}" + (f" ({why})" if why else ""))
         return int(val) if integer else float(val)
 
     def string(self, key, default=_REQUIRED, *, allowed=None):

@@ -61,7 +61,7 @@ def _data():
     (lambda d: d["consist"]["units"][1].update(count=0) or d["consist"]["units"][0].update(count=0), "consist.units", "empty"),
     (lambda d: d["track"].update(sections=[{"type": "straight", "length_m": 500.0, "speed_limit_kmh": 80.0}],
                                  then_mirrored=False, final_sections=[]), "track", "shorter than the train"),
-    (lambda d: d["track"]["sections"][2].update(radius_m=-5.0), "track.sections[2].radius_m", "must be > 0"),
+    (lambda d: d["track"]["sections"][2].update(radius_m=-5.0), "track.sections[2].radius_m", "must be >= 30"),
     (lambda d: d["connection_types"]["coupler"].update(draft_gear="none"), "connection_types.coupler.draft_gear", "one of"),
     (lambda d: d["consist"]["units"][0].update(vehicles=["tram"]), "consist.units[0].vehicles", "not a vehicle type"),
     (lambda d: d["track"]["gradient"].update(s_km=[0.0, 1.0]), "track.gradient", "must match"),
