@@ -1,9 +1,10 @@
 """Load and validate scenario files (TOML) into the model objects of ``ltd_core``.
 
 A scenario is a name of a file in ``scenarios/data`` (``benchmark-straight``) or a path to a TOML file. A file
-may start from another with ``extends = "<name or path>"``: its tables are merged over the base key by key
-(lists are replaced whole). Every key is checked; unknown keys, wrong types and unphysical values raise
-:class:`ScenarioError` naming the key, the value and what is allowed.
+may start from another with ``extends = "<name or path>"`` (a relative path is taken from the extending
+file's directory): its tables are merged over the base key by key (lists are replaced whole). Every key is
+checked; unknown keys, wrong types and unphysical values raise :class:`ScenarioError` naming the key, the value
+and what is allowed.
 """
 from __future__ import annotations
 
@@ -462,8 +463,8 @@ def _units(con: Table, vtypes: dict) -> list:
         count = u.number("count", 1, integer=True, min=0)
         n += count * len(vehicles)
         if n > MAX_VEHICLES:
-            raise ScenarioError(f"{u.path}.count: {count} is not allowed; the consist would have {n} vehicles or "
-                                f"more, and it may have at most {MAX_VEHICLES} (ten times the longest trains run)")
+            raise ScenarioError(f"{u.path}.count: {count} is not allowed; it makes the consist at least {n} vehicles "
+                                f"long, and it may have at most {MAX_VEHICLES} (ten times the longest trains run)")
         u.done()
         units += [[vtypes[vn] for vn in vehicles]] * count
     if not units:
