@@ -37,18 +37,27 @@ def _run(args):
 
 
 def _sweep(args):
-    from cosim.sweep import sweep
+    import contextlib
+
+    from cosim.sweep import SweepInterrupted, sweep
+    from cosim.sweep_pool import dask_executor
     sc = _load(args)
-    executor = None
-    if args.scheduler:
-        from distributed import Client
-        executor = Client(args.scheduler).get_executor()
-    rows = sweep(sc, args.positions, output_dir=args.output, executor=executor, workers=args.workers,
-                 t_end=args.t_end, progress=not args.quiet, **_cosim_options(args))
-    failed = [r for r in rows if r.get("status") == "failed"]
+    with contextlib.ExitStack() as stack:
+        executor = None
+        if args.scheduler:
+            executor = stack.enter_context(dask_executor(args.scheduler, args.scheduler_timeout))
+        try:
+            rows = sweep(sc, args.positions, output_dir=args.output, executor=executor, workers=args.workers,
+                         t_end=args.t_end, progress=not args.quiet, rerun=args.rerun, **_cosim_options(args))
+        except SweepInterrupted as stop:
+            print(f"longtrain sweep: {stop}", file=sys.stderr)
+            raise SystemExit(128 + stop.signal) from None
+    failed = [r for r in rows if r.get("status") != "done"]
     print(f"{len(rows)} cases, {len(failed)} failed; summary in {Path(args.output) / 'summary.csv'}")
     for r in failed:
-        print(f"  {r['case']}: {r.get('error', '')}")
+        print(f"  {r['case']}: {r.get('status')}: {r.get('error', '')}")
+    if failed:
+        raise SystemExit(1)
 
 
 def _regress(args):
@@ -199,6 +208,12 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("-o", "--output", default="sweep", help="output directory (default: sweep)")
     s.add_argument("--workers", type=int, default=None, help="local worker processes (default: CPU count)")
     s.add_argument("--scheduler", default=None, help="dask scheduler address, e.g. tcp://host:8786")
+    s.add_argument("--scheduler-timeout", type=float, default=None,
+                   help="longest wait for the dask scheduler to answer, s "
+                        "(default: cosim.sweep_pool.SCHEDULER_TIMEOUT_S)")
+    s.add_argument("--rerun", action="store_true",
+                   help="run every case again, deleting the case files in the output directory (needed to "
+                        "reuse a directory of another scenario or other options)")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     cosim_flags(s)
     s.set_defaults(func=_sweep)

@@ -1,21 +1,28 @@
 """Sweeps: many independent runs (e.g. the detailed wagon at every position of the train) on any executor.
 
-Each case writes its own results file atomically (a temporary name, renamed when the run is complete), so a
-sweep that is stopped resumes where it was: a case whose file exists is not run again. A case that fails
-leaves ``<case>.error.txt`` with its error and the others go on. The summary table (one row per case) is
-rebuilt from the files, never kept only in memory.
+A sweep owns its output directory while it runs (``sweep.lock``, :mod:`cosim.sweep_lock`) and records what it
+runs in ``sweep.json``: the scenario, the options and a digest of both. Each case writes its own results file
+atomically (a temporary name of the sweep's, renamed when the run is complete), so a sweep that is stopped
+resumes where it was: a case whose file exists is not run again, if the digest is the same (a directory of
+another scenario or other options is refused). A case that fails, or whose worker dies, leaves
+``<case>.error.txt`` with the cause and the others go on. The summary table (one row per case) is rebuilt
+from the files, never kept only in memory.
 
-The executor is any :class:`concurrent.futures.Executor`: a local process pool by default, or on a cluster
-``dask.distributed.Client(address).get_executor()``.
+The cases run in a local pool of worker processes (:class:`cosim.sweep_pool.CasePool`, Linux) or on any
+:class:`concurrent.futures.Executor`, e.g. on a cluster ``dask.distributed.Client(address).get_executor()``
+(:func:`cosim.sweep_pool.dask_executor`).
 """
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import csv
 import json
 import math
 import os
 import pathlib
+import signal
+import threading
 import time
 import traceback
 
@@ -23,7 +30,10 @@ import numpy as np
 
 from cosim.errors import CosimError
 from cosim.results.files import open_results
-from cosim.simulation import parse_index_part
+from cosim.simulation import Simulation, parse_index_part
+from cosim.sweep_lock import REFRESH_S, DirectoryLock, owner_token
+from cosim.sweep_manifest import check_resume, manifest_of, read_manifest, write_manifest
+from cosim.sweep_pool import CasePool, ExecutorCases
 from scenarios.loader import Scenario, load_scenario, scenario_from_dict
 
 SUMMARY_FIELDS = ("case", "detailed", "status", "peak_tension_kN", "peak_tension_connection",
@@ -61,31 +71,50 @@ def parse_positions(spec, scenario: Scenario) -> list[tuple[int, ...]]:
     return cases
 
 
-def run_case(scenario_data: dict, detailed, path: str, options: dict) -> dict:
-    """Run one case and write ``path`` atomically; returns its summary row. Runs in a worker process."""
-    from cosim.simulation import Simulation
+def partial_path(path, owner: str | None = None) -> pathlib.Path:
+    """Where a case's results are written while it runs: ``pos_002.<owner>.partial.h5`` (a sweep's own name,
+    so that a case left running by an ended sweep never writes into the file of the sweep after it)."""
+    path = pathlib.Path(path)
+    return path.with_name(f"{path.stem}{'.' + owner[:12] if owner else ''}.partial.h5")
+
+
+def record_failure(path, text: str):
+    """Write the error file of the case whose results file would be ``path``: its first line is the cause."""
+    pathlib.Path(path).with_suffix(".error.txt").write_text(text if text.endswith("\n") else text + "\n")
+
+
+def run_case(scenario_data: dict, detailed, path: str, options: dict, owner: str | None = None) -> dict:
+    """Run one case and write ``path`` atomically; returns its summary row. Runs in a worker process.
+
+    ``owner`` is the token of the sweep that asked for the case (:class:`cosim.sweep_lock.DirectoryLock`):
+    the result is put in place only while that sweep still owns the directory.
+    """
     t0 = time.perf_counter()
     path = pathlib.Path(path)
-    tmp = path.with_name(path.stem + ".partial.h5")
+    tmp = partial_path(path, owner)
     error_file = path.with_suffix(".error.txt")
+    row = {"case": path.stem, "detailed": list(detailed)}
+    failure = None
     try:
         sc = scenario_from_dict(scenario_data)
         opts = dict(options)
         t_end = opts.pop("t_end", None)
         Simulation(sc, detailed=list(detailed), **opts).run(tmp, t_end=t_end)
-        os.replace(tmp, path)
-        if error_file.exists():
-            error_file.unlink()
     except Exception as exc:          # a failed case is recorded, the sweep goes on
-        error_file.write_text(f"{type(exc).__name__}: {exc}\n\n{traceback.format_exc()}")
-        if tmp.exists():
-            tmp.unlink()
-        return {"case": path.stem, "detailed": list(detailed), "status": "failed", "error": f"{type(exc).__name__}: {exc}",
-                "wall_time_s": time.perf_counter() - t0}
+        failure = f"{type(exc).__name__}: {exc}", traceback.format_exc()
     wall = time.perf_counter() - t0
+    if owner is not None and owner_token(path.parent) != owner:     # its sweep has ended: nothing is written
+        tmp.unlink(missing_ok=True)
+        return {**row, "status": "abandoned", "error": "the sweep that asked for it has ended"}
+    if failure is not None:
+        tmp.unlink(missing_ok=True)
+        record_failure(path, f"{failure[0]}\n\n{failure[1]}")
+        return {**row, "status": "failed", "error": failure[0], "wall_time_s": wall}
     with open(path.with_suffix(".wall.json"), "w") as f:
         json.dump({"wall_time_s": wall}, f)
-    return {"case": path.stem, "detailed": list(detailed), "status": "done", "wall_time_s": wall}
+    os.replace(tmp, path)
+    error_file.unlink(missing_ok=True)
+    return {**row, "status": "done", "wall_time_s": wall}
 
 
 def _peaks_per_curve(res, key):
@@ -133,8 +162,8 @@ def summary_row(path) -> dict:
 def summarise(output_dir) -> list[dict]:
     """Rebuild the summary table from the case files of a sweep directory and write ``summary.csv``."""
     d = pathlib.Path(output_dir)
-    manifest = json.loads((d / "sweep.json").read_text()) if (d / "sweep.json").exists() else None
-    names = [case_name(c) for c in manifest["cases"]] if manifest else \
+    manifest = read_manifest(d)
+    names = [case_name(c) for c in manifest["cases"]] if manifest and "cases" in manifest else \
         sorted({p.name.split(".")[0] for p in d.glob("pos_*") if ".partial" not in p.name})
     rows = []
     for stem in names:
@@ -154,10 +183,104 @@ def summarise(output_dir) -> list[dict]:
     return rows
 
 
+class SweepInterrupted(KeyboardInterrupt):
+    """A sweep stopped by SIGINT or SIGTERM: its workers are gone, the cases finished before are kept.
+
+    Attributes
+    ----------
+    signal : int
+        The signal that stopped it (the command exits with 128 + signal: 130, 143).
+    """
+
+    def __init__(self, signum: int, message: str = ""):
+        super().__init__(message or f"stopped by {signal.Signals(signum).name}")
+        self.signal = signum
+
+    def __str__(self):
+        return self.args[0]
+
+
+@contextlib.contextmanager
+def _stopped_by_signals():
+    """While the sweep runs, SIGINT and SIGTERM raise :class:`SweepInterrupted` (once: a second signal
+    during the clean-up that follows is ignored). Only the main thread can take signals: elsewhere, nothing."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught = []
+
+    def stop(signum, frame):
+        if not caught:
+            caught.append(signum)
+            raise SweepInterrupted(signum)
+
+    previous = {sig: signal.signal(sig, stop) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            if handler is not None:           # None: not set from Python, nothing to put back
+                signal.signal(sig, handler)
+
+
+class _Checked(Exception):
+    """Raised where a run would start computing: every option has been accepted."""
+
+
+class _OptionsCheck(Simulation):
+    """A run that checks its options (the same checks as every case's) and stops before it computes."""
+
+    def _initialize(self):
+        raise _Checked
+
+
+def check_options(sc: Scenario, detailed, options: dict):
+    """Check the options of a sweep once, on its first case, before any case runs: a bad one raises what
+    every case would raise. Builds that case's models (a detailed wagon: a couple of seconds), runs nothing."""
+    opts = dict(options)
+    t_end = opts.pop("t_end", None)
+    sim = _OptionsCheck(sc, detailed=list(detailed), **opts)
+    try:
+        sim.run(None, t_end=t_end)
+    except _Checked:
+        pass
+    finally:
+        if sim.master is not None:
+            sim.master.close()
+
+
+def _output_directory(output_dir) -> pathlib.Path:
+    d = pathlib.Path(output_dir)
+    if d.exists() and not d.is_dir():
+        raise CosimError(f"output: {d} is a file, not a directory; give a directory for the case files")
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise CosimError(f"output: the directory {d} cannot be made ({exc.strerror})") from None
+    return d
+
+
+def _check_workers(workers, executor):
+    if executor is not None:
+        if workers is not None:
+            raise CosimError(f"workers: {workers} is for the local pool; the executor given runs the cases")
+        return
+    if workers is not None and not (isinstance(workers, (int, np.integer)) and workers >= 1):
+        raise CosimError(f"workers: {workers!r} is not allowed; it must be a whole number >= 1")
+
+
 def sweep(scenario, positions, *, output_dir, executor: cf.Executor | None = None, workers: int | None = None,
           t_end: float | None = None, wagon: str = "detailed", macro_step: float | None = None,
-          order: str = "gauss-seidel", extrapolation: int = 1, progress: bool = False) -> list[dict]:
+          order: str = "gauss-seidel", extrapolation: int = 1, progress: bool = False,
+          rerun: bool = False) -> list[dict]:
     """Run one case per entry of ``positions`` and return the summary table (list of rows).
+
+    Every option is checked once, before any case runs, and the output directory is made and locked (one
+    sweep at a time in a directory: :class:`cosim.sweep_lock.DirectoryLock`). A directory that holds the
+    cases of another scenario or other options is refused (``rerun``: they are deleted and run again); one
+    of the same resumes: a case whose file exists is not run again. SIGINT and SIGTERM stop the sweep and
+    its workers at once (:class:`SweepInterrupted`); the cases finished are kept, the ones under way leave
+    nothing. A case whose worker dies is recorded as failed with the cause, and the others go on.
 
     Parameters
     ----------
@@ -165,32 +288,79 @@ def sweep(scenario, positions, *, output_dir, executor: cf.Executor | None = Non
     positions : str or sequence
         See :func:`parse_positions` (``"2:52"``: the detailed wagon at every wagon position).
     output_dir : path
-        One ``pos_<k>.h5`` per case, ``summary.csv`` and ``sweep.json`` (the cases) go here.
+        One ``pos_<k>.h5`` per case, ``summary.csv``, ``sweep.json`` (scenario, options, their digest, the
+        cases) and, while the sweep runs, ``sweep.lock`` go here.
     executor : concurrent.futures.Executor or None
-        Where the cases run; None: a local process pool of ``workers`` processes (default: the CPU count).
+        Where the cases run (a dask cluster's ``client.get_executor()``, say); None: a local pool of
+        ``workers`` processes (default: the CPU count; Linux).
     t_end, wagon, macro_step, order, extrapolation
         Passed to every run (see :class:`cosim.simulation.Simulation`).
+    rerun : bool
+        Run every case again, deleting the case files the directory holds.
+
+    Raises
+    ------
+    cosim.errors.CosimError
+        A bad option, position or output directory, a directory in use by another sweep or holding the
+        cases of another one; before any case runs.
+    SweepInterrupted
+        Stopped by SIGINT or SIGTERM; the message says what is kept.
     """
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    _check_workers(workers, executor)
     cases = parse_positions(positions, sc)
-    d = pathlib.Path(output_dir)
-    d.mkdir(parents=True, exist_ok=True)
-    (d / "sweep.json").write_text(json.dumps({"scenario": sc.name, "cases": [list(c) for c in cases]}))
-    todo = [c for c in cases if not (d / f"{case_name(c)}.h5").exists()]
     options = {"t_end": t_end, "wagon": wagon, "macro_step": macro_step, "order": order,
                "extrapolation": extrapolation}
-    own = executor is None
-    if own:
-        executor = cf.ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1)
+    check_options(sc, cases[0], options)
+    d = _output_directory(output_dir)
+    manifest = manifest_of(sc, cases, options)
+    with DirectoryLock(d) as lock, _stopped_by_signals():
+        check_resume(d, manifest, rerun)
+        for p in d.glob("*.partial.h5"):         # the directory is this sweep's: nobody writes these now
+            p.unlink()
+        write_manifest(d, manifest)
+        if executor is None:
+            runner = CasePool(workers or os.cpu_count() or 1, run_case)
+        else:
+            runner = ExecutorCases(executor, run_case)
+        _run_cases(runner, sc, cases, d, options, lock, progress)
+    return summarise(d)
+
+
+def _run_cases(runner, sc, cases, d, options, lock, progress):
+    """Run on ``runner`` the cases without a results file; on any interruption stop them all and leave no
+    partial file."""
+    paths = {c: d / f"{case_name(c)}.h5" for c in cases}
+    todo = [c for c in cases if not paths[c].exists()]
+    bar = None
     try:
-        futures = [executor.submit(run_case, sc.data, c, str(d / f"{case_name(c)}.h5"), options) for c in todo]
-        done = cf.as_completed(futures)
+        for c in todo:
+            runner.submit(c, (sc.data, c, str(paths[c]), options, lock.token))
         if progress:
             from tqdm import tqdm
-            done = tqdm(done, total=len(futures), desc="sweep", unit="case")
-        for fut in done:
-            fut.result()
+            bar = tqdm(total=len(todo), desc="sweep", unit="case")
+        while runner.pending:
+            for c, ok, value in runner.wait(REFRESH_S):
+                if not ok:           # the worker died, or the task failed outside the case
+                    partial_path(paths[c], lock.token).unlink(missing_ok=True)
+                    record_failure(paths[c], value)
+                if bar is not None:
+                    bar.update(1)
+            lock.refresh()
+        runner.close()
+    except BaseException as exc:
+        running = runner.stop()
+        for c in running:
+            partial_path(paths[c], lock.token).unlink(missing_ok=True)
+        if not isinstance(exc, KeyboardInterrupt):
+            raise
+        signum = exc.signal if isinstance(exc, SweepInterrupted) else signal.SIGINT
+        kept = sum(1 for p in paths.values() if p.exists())
+        now = sum(1 for c in todo if paths[c].exists())
+        raise SweepInterrupted(signum, (
+            f"stopped by {signal.Signals(signum).name}: {kept} of the {len(cases)} cases are finished and kept in "
+            f"{d} ({now} of them in this run); the cases under way were stopped and left nothing; the same sweep "
+            "resumes the others")) from None
     finally:
-        if own:
-            executor.shutdown(wait=True, cancel_futures=True)
-    return summarise(d)
+        if bar is not None:
+            bar.close()
