@@ -33,7 +33,7 @@ from cosim.results.files import open_results
 from cosim.simulation import Simulation, parse_index_part
 from cosim.sweep_lock import REFRESH_S, DirectoryLock, owner_token
 from cosim.sweep_manifest import check_resume, manifest_of, read_manifest, write_manifest
-from cosim.sweep_pool import CasePool, ExecutorCases
+from cosim.sweep_pool import CasePool, ExecutorCases, check_platform
 from scenarios.loader import Scenario, load_scenario, scenario_from_dict
 
 SUMMARY_FIELDS = ("case", "detailed", "status", "peak_tension_kN", "peak_tension_connection",
@@ -292,7 +292,7 @@ def sweep(scenario, positions, *, output_dir, executor: cf.Executor | None = Non
         cases) and, while the sweep runs, ``sweep.lock`` go here.
     executor : concurrent.futures.Executor or None
         Where the cases run (a dask cluster's ``client.get_executor()``, say); None: a local pool of
-        ``workers`` processes (default: the CPU count; Linux).
+        ``workers`` processes (default: the CPU count).
     t_end, wagon, macro_step, order, extrapolation
         Passed to every run (see :class:`cosim.simulation.Simulation`).
     rerun : bool
@@ -302,10 +302,11 @@ def sweep(scenario, positions, *, output_dir, executor: cf.Executor | None = Non
     ------
     cosim.errors.CosimError
         A bad option, position or output directory, a directory in use by another sweep or holding the
-        cases of another one; before any case runs.
+        cases of another one, a platform other than Linux; before any case runs.
     SweepInterrupted
         Stopped by SIGINT or SIGTERM; the message says what is kept.
     """
+    check_platform()
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     _check_workers(workers, executor)
     cases = parse_positions(positions, sc)

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import datetime
 import errno
-import fcntl
 import json
 import logging
 import os
@@ -107,6 +106,8 @@ class DirectoryLock:
 
     def _open(self) -> tuple[int, bool]:
         """The lock file opened, and whether this process holds its ``flock`` (False: it is held elsewhere)."""
+        import fcntl                     # POSIX only: a sweep checks the platform first
+
         for _ in range(10):
             try:
                 fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
@@ -153,8 +154,6 @@ class DirectoryLock:
         raise CosimError(f"output: {self.directory} is in use by another sweep: {owner}; {hint}")
 
     def acquire(self) -> DirectoryLock:
-        if not sys.platform.startswith("linux"):
-            raise CosimError(f"sweep: a sweep's directory lock needs Linux (flock, /proc); this is {sys.platform}")
         fd, free = self._open()
         try:
             text = os.read(fd, 1 << 16).decode(errors="replace")

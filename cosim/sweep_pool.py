@@ -37,15 +37,16 @@ SCHEDULER_TIMEOUT_S = 10.0
 #: Longest wait [s] for a worker to end once told to (an idle worker ends at once).
 CLOSE_TIMEOUT_S = 5.0
 
-#: What usually sends a signal that kills a worker, for the failure message.
+#: What usually sends a signal that kills a worker, for the failure message (by name: not every platform
+#: has every signal).
 _SIGNAL_CAUSES = {
-    signal.SIGKILL: "killed by hand, by a job scheduler or by the kernel's out-of-memory killer",
-    signal.SIGTERM: "asked to end, by hand or by a job scheduler",
-    signal.SIGSEGV: "a crash in compiled code",
-    signal.SIGBUS: "a crash in compiled code",
-    signal.SIGILL: "a crash in compiled code",
-    signal.SIGFPE: "a crash in compiled code",
-    signal.SIGABRT: "an abort in compiled code",
+    "SIGKILL": "killed by hand, by a job scheduler or by the kernel's out-of-memory killer",
+    "SIGTERM": "asked to end, by hand or by a job scheduler",
+    "SIGSEGV": "a crash in compiled code",
+    "SIGBUS": "a crash in compiled code",
+    "SIGILL": "a crash in compiled code",
+    "SIGFPE": "a crash in compiled code",
+    "SIGABRT": "an abort in compiled code",
 }
 
 
@@ -56,17 +57,16 @@ def death_cause(exitcode: int | None) -> str:
             sig = signal.Signals(-exitcode)
         except ValueError:
             return f"the worker process was killed by signal {-exitcode}"
-        cause = _SIGNAL_CAUSES.get(sig)
+        cause = _SIGNAL_CAUSES.get(sig.name)
         return f"the worker process was killed by {sig.name}" + (f" ({cause})" if cause else "")
     return f"the worker process ended with exit code {exitcode} in the middle of the case"
 
 
 def check_platform():
-    """Refuse a local pool where its workers cannot be tied to the sweep's life."""
+    """Refuse to sweep where the workers cannot be tied to the sweep's life nor the directory locked."""
     if not sys.platform.startswith("linux"):
-        raise CosimError(f"workers: a local sweep pool needs Linux (its workers end with the sweep through "
-                         f"prctl PR_SET_PDEATHSIG); this is {sys.platform}: run the cases on a dask cluster "
-                         "(executor=..., --scheduler)")
+        raise CosimError(f"sweep: sweeps run on Linux (their workers end with the sweep through prctl "
+                         f"PR_SET_PDEATHSIG, their directory lock uses flock and /proc); this is {sys.platform}")
 
 
 def _end_with_parent(parent: int):

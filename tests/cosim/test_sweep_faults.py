@@ -142,12 +142,13 @@ def test_a_sweep_stopped_in_a_script_that_goes_on_has_killed_its_workers(tmp_pat
     once every worker is gone (here the workers' parent lives, so the kernel would not end them)."""
     out = tmp_path / "sw"
     seen = []
+    others = set(_children(os.getpid()))       # this process's children that are no sweep's (dask's, say)
 
     def stop_when_under_way():
         deadline = time.time() + 240
         while time.time() < deadline and not (_results(out) and list(out.glob("*.partial.h5"))):
             time.sleep(0.05)
-        seen.extend(p for p in _children(os.getpid()) if _runs(p))
+        seen.extend(p for p in set(_children(os.getpid())) - others if _runs(p))
         os.kill(os.getpid(), signal.SIGTERM)
 
     handler = signal.getsignal(signal.SIGTERM)
@@ -344,3 +345,10 @@ def test_an_unreachable_scheduler_is_a_clear_error(tmp_path, capsys):
     assert f"scheduler: no dask scheduler answers at 'tcp://127.0.0.1:{port}' within 2 s" in err
     assert "Traceback" not in err
 
+
+
+def test_a_sweep_elsewhere_than_on_linux_fails_clearly_before_anything(tmp_path, monkeypatch):
+    monkeypatch.setattr(sys, "platform", "darwin")
+    with pytest.raises(CosimError, match="sweeps run on Linux.*this is darwin"):
+        sweep("benchmark-straight", "2", output_dir=tmp_path / "sw", workers=1, t_end=T_SHORT, wagon="standin")
+    assert not (tmp_path / "sw").exists()
