@@ -6,7 +6,7 @@ Set LONGTRAIN_T_END (s) for short runs, LONGTRAIN_POSITIONS (e.g. "2,26") for fe
 """
 import os
 
-from cosim.sweep import sweep
+from cosim import sweep
 
 t_end = float(os.environ.get("LONGTRAIN_T_END", "600"))
 positions = os.environ.get("LONGTRAIN_POSITIONS", "2:52")       # every wagon of the benchmark train

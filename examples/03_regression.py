@@ -6,7 +6,7 @@ Set LONGTRAIN_T_END (s) for a short run.
 """
 import os
 
-from cosim.regression import regress
+from cosim import regress
 
 t_end = float(os.environ.get("LONGTRAIN_T_END", "600"))
 wagon = os.environ.get("LONGTRAIN_WAGON", "detailed")
