@@ -23,11 +23,11 @@ the mixed run with one and with two detailed wagons (sequential, and parallel), 
 - ``master_step_trivial_unit_us`` is a master macro-step with a unit that only counts time (no solver): the
   master's own cost (its Python and the LTD core's step) apart from what the wagon's presence costs (its
   ``motion()``, and its step slowed by the interleaved work). The load average is printed at start and end:
-  on the 2-CPU machine of reference/FACTS.md any other busy process skews the parallel figures.
+  on a 2-CPU machine any other busy process skews the parallel figures.
 - The sweep runs 4 cases of the whole window on 1 and on 2 workers. A user's sweep (``--positions 2:52`` over
   a scenario) runs cases of minutes, so per-case start-up weighs less than here.
 
-Run: ``python benchmarks/cosim.py [--wagon detailed|standin] [--window 20] [--macro-step 0.001] [--repeats 3]``.
+Run: ``python benchmarks/cosim_speed.py [--wagon detailed|standin] [--window 20] [--macro-step 0.001] [--repeats 3]``.
 """
 import argparse
 import itertools

@@ -1,6 +1,6 @@
 """Speed of the LTD core: ns per vehicle-step at 52 and 500 vehicles, and the whole benchmark-straight run.
 
-Prints ``name: value unit`` lines. Run: ``python benchmarks/ltd_core.py``.
+Prints ``name: value unit`` lines. Run: ``python benchmarks/ltd_speed.py``.
 """
 import time
 

@@ -1,6 +1,6 @@
 """Cost of the friction wedge models: the equivalent element's kernels per call, the detailed model per step.
 
-Prints ``name: value unit`` lines. Run: ``PYTHONPATH=. python benchmarks/wedge.py``.
+Prints ``name: value unit`` lines. Run: ``PYTHONPATH=. python benchmarks/wedge_speed.py``.
 """
 import time
 

@@ -9,9 +9,9 @@ plus a viscous term ``c * dx/dt`` while the gear is engaged. This is a stop-type
 the envelopes the gear is locked by friction and behaves as a stiff spring ``k_locked``; on an envelope it
 slides. There is no switch on the sign of the velocity, so the transition between loading and unloading
 neither chatters nor produces the spurious low-frequency oscillation that the international LTD benchmark
-traced to draft-gear switching logic (see reference/FACTS.md). A law without hysteresis has ``lower ==
-upper`` and the clip returns the curve itself, so linear springs and single piecewise-linear curves use the
-same code.
+traced to draft-gear switching logic (docs/design.md, "International LTD benchmark"). A law without
+hysteresis has ``lower == upper`` and the clip returns the curve itself, so linear springs and single
+piecewise-linear curves use the same code.
 
 Envelopes are piecewise-linear tables over signed x, extrapolated with the slope of their end segments (the
 last segment of a draft gear table is its solid, travel-limit stiffness).

@@ -1,9 +1,9 @@
 """The master's macro-step in compiled code (numba): prescription, LTD step, interface forces, extrapolation.
 
-A macro-step of 1 ms costs the LTD core about 4 us of arithmetic for the 52 vehicles of the reference train;
-the same exchange written in Python costs about 25 us more (its pieces 2-5 us each, the LTD kernel's call
-among them). :func:`exchange_step` does all of the master's arithmetic of a macro-step in one call, on arrays
-the master keeps (the wagon units' inputs among them, see :meth:`wagon_exudyn.units.base.WagonUnit.bind_coupler_loads`):
+:func:`exchange_step` does all of the master's arithmetic of a macro-step in one call of compiled code, on
+arrays the master keeps (the wagon units' inputs among them, see
+:meth:`wagon_exudyn.units.base.WagonUnit.bind_coupler_loads`), so that the Python of a macro-step is the units'
+steps alone (docs/design.md, "Master macro-step"):
 
 1. the newest carbody motion of every detailed wagon joins its history;
 2. the prescribed motion of the detailed vehicles in the LTD core: the cubic Hermite between the macro-step's
@@ -14,8 +14,8 @@ the master keeps (the wagon units' inputs among them, see :meth:`wagon_exudyn.un
 5. the coupler-load polynomials of the next macro-step, extrapolated from the force history, written into the
    wagons' input buffers.
 
-:mod:`tests.cosim.master.master_reference` computes the same in plain Python, the form the master had before; the tests
-hold the two to the same bits.
+:mod:`tests.cosim.master.master_reference` computes the same in plain Python; the tests hold the two to the same
+bits.
 
 Arrays (``n_w`` detailed wagons, in the master's order)
 -------------------------------------------------------
@@ -55,9 +55,9 @@ _FORCE, _EX, _EY = (WORK_CON_ROWS.index(r) for r in ("force", "ex", "ey"))
 
 def compiled_entry(dispatcher, args):
     """The compiled function of ``dispatcher`` for the types of ``args``, callable without numba's type
-    dispatch (which costs 0.8 us for the 47 arguments of :func:`exchange_step`); ``dispatcher`` itself where
-    numba does not expose it, or if it is a plain function (the tests' Python twin). Call it only with
-    arguments of exactly these types (the master: always the same arrays)."""
+    dispatch of the 47 arguments of :func:`exchange_step` (its cost: docs/design.md, "Master macro-step");
+    ``dispatcher`` itself where numba does not expose it, or if it is a plain function (the tests' Python
+    twin). Call it only with arguments of exactly these types (the master: always the same arrays)."""
     if not isinstance(dispatcher, numba.core.registry.CPUDispatcher):
         return dispatcher
     sig = tuple(numba.typeof(a) for a in args)
@@ -157,8 +157,10 @@ def start_time(step, dt):
     return step[0] * dt
 
 
-# The LTD kernel (ltd_core.integrator.advance) is inlined here: a call of advance_packed cost 1.8 us more. Inlined code is compiled with this function's flags, so these are advance's ('contract'); the
-# master's own arithmetic is in the functions above, which state fastmath=False (see ltd_core.track_interp).
+# The LTD kernel (ltd_core.integrator.advance) is inlined here, which saves the call of advance_packed and the
+# unpacking of its arrays every macro-step. Inlined code is compiled with this function's flags, so these are
+# advance's ('contract'); the master's own arithmetic is in the functions above, which state fastmath=False
+# (see ltd_core.track_interp).
 @njit(cache=True, fastmath={"contract"})
 def exchange_step(mode, extrapolation, n_steps, index, motion, motion_in, forces, loads, counts, powers, face,
                   dt, force_limit, vf, prescribed, cf, law, tab_n, tabs, l_index, l_delay, l_type, traj_n, traj_t,

@@ -1,8 +1,9 @@
 """The per-macro-step exchange with a wagon process through shared memory: a step request one way, the
 carbody's motion the other, each published by a sequence counter.
 
-A pipe round trip between the two CPUs of the virtual machine of reference/FACTS.md costs about 145 us, as
-much as a wagon's macro-step: the process blocked in its read is woken through the idle state of its CPU.
+A pipe round trip between processes on two CPUs costs about as much as a wagon's macro-step (measured in
+docs/design.md, "Processes and shared memory"): the process blocked in its read is woken through the idle
+state of its CPU.
 Here the side that waits polls a counter in memory both processes map (an anonymous shared mapping made
 before the fork), so the answer is seen within about a microsecond of being written. It polls only while
 the other side is about to answer (:class:`Waiter`), then naps on the pipe: the pipe still carries every
@@ -112,8 +113,8 @@ class Waiter:
     as the pipe ``conn`` has something to read (a call, an error, or EOF).
 
     It polls first without yielding the CPU, for up to :data:`BUSY_TIME`: a yield hands the CPU to any
-    runnable task, a niced batch job included, for its time slice (the handover then took some 200 us instead
-    of 1 us). Should the other side share this CPU (the machine loaded), that poll only delays it: a poll
+    runnable task, a niced batch job included, for its time slice, which delays the handover by far more than
+    the poll costs. Should the other side share this CPU (the machine loaded), that poll only delays it: a poll
     that ran out is not tried again for the next :data:`BUSY_BACKOFF` waits. Then it polls yielding the CPU,
     up to :data:`SPIN_TIME` in all, then naps on the pipe, with timeouts growing to :data:`MAX_NAP`, until
     ``timeout``.

@@ -1,4 +1,4 @@
-"""The paper's equations 2-4 against hand-computed values (reference/FACTS.md)."""
+"""The paper's equations 2-4 against hand-computed values (docs/design.md, "Running resistance")."""
 import numpy as np
 import pytest
 

@@ -1,7 +1,7 @@
 """Detailed model of the friction wedges of one side frame: the physics reference for the equivalent element.
 
 Each wedge is a body with two degrees of freedom (horizontal ``x`` towards the bolster, vertical ``z``; see
-``wedge_parameters`` for the geometry) between the side frame column and the bolster's inclined pocket, pushed
+``wedges.parameters`` for the geometry) between the side frame column and the bolster's inclined pocket, pushed
 up by its control spring, under gravity and its own inertia (with a contact damping of its motion relative to
 the bolster, ``wedge_damping_ratio``, without which the stiff faces and ``mu_s > mu_d`` let it chatter). Both
 friction faces are compliant: a normal stiffness (unilateral: a face can open) and a tangential sticking
@@ -19,7 +19,7 @@ by a factor ``e`` every ``slope_relaxation_length`` (default 0.5 um, small again
 vertical travel of the bolster against the side frame: rate-independent, folded exactly into each step's
 stiffness, and absent while the bolster is at rest or moves only longitudinally (then the slope is a plain
 Coulomb face). Relaxed, the slope acts frictionless in a vertical stroke and the wedge follows the
-constant-damping law ``friction = mu1 P / (T -+ mu1)`` (``wedge_parameters``); the slope's friction acts
+constant-damping law ``friction = mu1 P / (T -+ mu1)`` (``wedges.parameters``); the slope's friction acts
 where the slope slides without vertical travel: seating, longitudinal motion of the bolster.
 
 Time stepping: backward Euler on the wedge's inertia; per step the face states (open, stick, slip in either
@@ -72,7 +72,7 @@ class WedgeState:
 
 @dataclass(frozen=True)
 class WedgeForces:
-    """Forces of one wedge at the end of a step [N] (signs as in ``wedge_parameters``)."""
+    """Forces of one wedge at the end of a step [N] (signs as in ``wedges.parameters``)."""
 
     normal_column: float  # N1, column face normal force on the wedge (pushing it towards the bolster)
     friction_column: float  # F1, column friction on the wedge, up positive

@@ -7,7 +7,7 @@ the reference position where each control spring carries ``spring_preload``) and
     F = n F_s(z) + F_f,        F_s = max(0, F0 - k_s z),        P = max(0, F_s - m g)
 
 ``n F_s`` is the control springs' force and ``F_f`` the friction of the wedges, whose magnitude follows from
-the wedge's statics (``wedge_parameters``): ``c_c n P`` while the bolster moves down (compression, friction
+the wedge's statics (``wedges.parameters``): ``c_c n P`` while the bolster moves down (compression, friction
 upwards) and ``c_e n P`` while it moves up, proportional to the springs' push and different in the two
 directions. Two laws are given:
 
@@ -156,7 +156,7 @@ class EquivalentWedge:
         """The element of the wedges ``params`` describe, from the statics of the relaxed-slope wedge.
 
         Friction coefficients ``mu1 / (T -+ mu1)`` (dynamic and static column coefficients), sticking stiffness
-        ``n (k_locked - k_s)`` with ``k_locked`` from :func:`wedge_parameters.locked_stiffness`, rounding
+        ``n (k_locked - k_s)`` with ``k_locked`` from :func:`wagon_exudyn.wedges.parameters.locked_stiffness`, rounding
         ``smoothing`` times the friction band at the preload; lateral friction with the column coefficients and
         ``k_y = n / (1 / k_t1 + 1 / k_t2)``, the faces' tangential stiffness in series (the wedge body rigid).
         """

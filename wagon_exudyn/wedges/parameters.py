@@ -36,7 +36,7 @@ friction pushes the wedge up; ``-1`` in extension). With ``T = tan theta``:
 
       N1 = (P - F2 / cos theta) / (T - sigma mu1)
 
-  and with no locked-in force (``F2 = 0``, the relaxed slope, see ``wedge_detailed``)::
+  and with no locked-in force (``F2 = 0``, the relaxed slope, see ``wedges.detailed``)::
 
       N1 = P / (T - sigma mu1),   friction / P = mu1 / (T - sigma mu1)
 
@@ -85,7 +85,7 @@ def friction_coefficient(theta: float, mu_column: float, mu_slope: float, sigma:
 def locked_stiffness(params: "WedgeParameters") -> float:
     """Vertical stiffness of one wedge between bolster and side frame with its column face stuck [N/m].
 
-    The slope face carries no tangential force (relaxed, see ``wedge_detailed``): the bolster pushes the wedge
+    The slope face carries no tangential force (relaxed, see ``wedges.detailed``): the bolster pushes the wedge
     through the slope's normal stiffness ``k_n2`` along ``n``; the wedge is held by the column (normal ``k_n1``
     and shear ``k_sh`` of its spring horizontally, tangential ``k_t1`` and the control spring ``k_s``
     vertically). Static condensation of the wedge (Sherman-Morrison) gives a series combination along ``n``::
@@ -133,7 +133,7 @@ class WedgeParameters:
     slope_relaxation_length : float
         Vertical travel of bolster against side frame [m] over which the tangential force locked into the
         stuck slope face is relieved by a factor e (detailed model). ``math.inf`` gives exact Coulomb friction
-        on the slope, whose locked-in force then depends on the whole history (see ``wedge_detailed``).
+        on the slope, whose locked-in force then depends on the whole history (see ``wedges.detailed``).
     wedge_damping_ratio : float
         Damping ratio of the wedge's vibration in its pocket (on the slope face's normal stiffness and the
         wedge mass) [-]; detailed model with inertia only.
@@ -233,10 +233,11 @@ def barber_32_5t() -> WedgeParameters:
     Sources and reasoning, value by value:
 
     - wedge angle 36.3 deg to the column face, wedge mass 12 kg, control spring 393 kN/m vertical and 119 kN/m
-      shear: the open MBSim model of a Barber truck (L. Baruffaldi, Unicamp 2013), see reference/FACTS.md;
-      patents on Barber wedges give "about 35 degrees relative to the column surface".
-    - friction 0.40 static / 0.35 dynamic on both faces: dry steel on steel wear plates; FACTS.md gives 0.3-0.4
-      for wedges. Static above dynamic by about 15 %, a usual ratio for dry steel.
+      shear: the open MBSim model of a Barber truck (L. Baruffaldi, Unicamp 2013; docs/design.md, "Friction
+      wedges"); patents on Barber wedges give "about 35 degrees relative to the column surface".
+    - friction 0.40 static / 0.35 dynamic on both faces: dry steel on steel wear plates, inside the 0.3-0.4
+      usual for wedges (docs/design.md, "Friction wedges"). Static above dynamic by about 15 %, a usual ratio
+      for dry steel.
     - spring preload 23.6 kN: at the loaded static position of a 32.5 t axle-load wagon (130 t gross, about
       300 kN sprung load per side frame) a spring nest deflects about 60 mm; the control spring deflects with
       it (constant-damping wedge): 393 kN/m x 0.060 m = 23.6 kN. With the sliding coefficients this gives a
@@ -251,7 +252,7 @@ def barber_32_5t() -> WedgeParameters:
       its nominal place in the pocket.
     - slope relaxation length 0.5 um: a modelling choice, small against the slope face's elastic slip range
       (mu2 N2 / k_t2, about 10 um here), so that a stroke relieves the locked-in force within its first
-      micrometres; with it the detailed loops converge to the relaxed-slope statics (see ``wedge_detailed``).
+      micrometres; with it the detailed loops converge to the relaxed-slope statics (see ``wedges.detailed``).
     - wedge damping ratio 0.1: material and contact damping of the wedge's own vibration in its pocket (about
       1.5 kHz); the friction's dissipation is modelled separately. Below about 0.05 the wedge chatters at
       break-away (mu_s > mu_d on stiff faces); much above 0.1 the damper's force starts to alter the wedging.

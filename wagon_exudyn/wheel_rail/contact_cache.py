@@ -1,5 +1,6 @@
 """Contact tables kept on disk, so that a new process (a wagon process, a sweep worker, a command-line run) loads
-its table in milliseconds instead of building it (about 1.2-1.6 s for S1002 on UIC60).
+its table in milliseconds instead of building it (about a second and a half for S1002 on UIC60; docs/design.md,
+"Contact tables").
 
 A table is stored under a key that hashes everything it is built from: both profiles' points and attributes,
 the :class:`~wagon_exudyn.wheel_rail.contact.ContactTable` options, the source of the modules that compute it and the

@@ -130,7 +130,7 @@ def test_flange_jump(wheel, rail, oracle, table):
     y_jump = ys[np.argmax(left.u < start)]
     y_jump_oracle = ys[np.argmax(u_oracle < start)]
     assert y_jump == pytest.approx(y_jump_oracle, abs=0.011e-3)
-    assert 5e-3 < y_jump < 7e-3                      # FACTS: flange contact starts between 5 and 7 mm
+    assert 5e-3 < y_jump < 7e-3                      # Manchester benchmark: 5-7 mm (docs/design.md)
     i = np.argmax(left.u < start)
     assert left.contact_angle[i - 1] < np.radians(40.0)
     assert left.contact_angle[i] == pytest.approx(FLANGE_ANGLE, abs=np.radians(1.0))
