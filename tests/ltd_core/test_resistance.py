@@ -1,5 +1,5 @@
-"""The paper's equations 2-4: the numpy forms against hand-computed values, and the one compiled scalar form
-(which the LTD integrator, the detailed wagon and the rigid stand-in evaluate) against them, bit for bit."""
+"""The paper's equations 2-4 (docs/design.md, "Running resistance"): the numpy forms against hand-computed
+values, and the one compiled scalar form (which the LTD integrator, the detailed wagon and the rigid stand-in evaluate) against them, bit for bit."""
 import math
 
 import numpy as np
