@@ -1,9 +1,9 @@
-"""Compiled interpolation of :class:`ltd_core.track.TrackTables` for the LTD integrator, and numpy twins.
+"""Compiled interpolation of :class:`ltd_core.track.TrackTables` for the LTD integrator.
 
 The integrator evaluates the coupling points of every vehicle at every time step, so these are scalar numba
 functions that read the table arrays directly: no allocation, no Python objects, the cell found by one
 multiplication on the uniform grid (a binary search only for the few speed-limit steps). Each has a vectorised
-numpy twin with the same operations in the same order, used as the test oracle.
+numpy twin with the same operations in the same order, the tests' oracle (tests/ltd_core/track_interp_numpy.py).
 
 Centre line: cubic Hermite interpolation on the cell [s_i, s_i + ds] from the point values and the unit tangents
 (the exact derivative of the centre line with respect to arc length). In a cell without a section joint the
@@ -18,11 +18,9 @@ from __future__ import annotations
 # caller's fastmath flags (measured on numba 0.68: a*b - c fused under a 'contract' caller), so without it the
 # rounding would depend on which caller compiled it first.
 
-import numpy as np
 from numba import njit
 
-__all__ = ["point_and_tangent", "interp_linear", "step_lookup",
-           "point_and_tangent_np", "interp_linear_np", "step_lookup_np"]
+__all__ = ["point_and_tangent", "interp_linear", "step_lookup"]
 
 
 @njit(cache=True, nogil=True, fastmath=False)
@@ -116,52 +114,3 @@ def step_lookup(sl_s, sl_v, s):
     w = sl_v[max(k - 1, 0)]
     at_step = (k > 0) & (s == sl_s[k])
     return min(v, w) if at_step else v
-
-
-# --- numpy twins (the same operations, vectorised over s) ---------------------------------------------------
-
-def _cell_np(inv_ds, n_points, s):
-    q = s * inv_ds
-    i = np.trunc(q).astype(np.int64)
-    i = np.maximum(np.minimum(i, n_points - 2), 0)
-    return i, q - i
-
-
-def point_and_tangent_np(tables, s):
-    """Vectorised twin of :func:`point_and_tangent`: (px, py, dpx, dpy) arrays for positions ``s`` [m]."""
-    ds = tables.ds
-    s = np.asarray(s, dtype=float)
-    i, t = _cell_np(1.0 / ds, tables.x.shape[0], s)
-    u = 1.0 - t
-    h01 = t * t * (3.0 - 2.0 * t)
-    g0 = ds * t * u * u
-    g1 = -ds * t * t * u
-    d01 = 6.0 * t * u * (1.0 / ds)
-    e0 = (3.0 * t - 1.0) * (t - 1.0)
-    e1 = t * (3.0 * t - 2.0)
-    out = []
-    for p, m in ((tables.x, tables.tx), (tables.y, tables.ty)):
-        p0 = p[i]
-        d = p[i + 1] - p0
-        m0 = m[i]
-        m1 = m[i + 1]
-        out.append((p0 + h01 * d + (g0 * m0 + g1 * m1), d01 * d + (e0 * m0 + e1 * m1)))
-    (px, dpx), (py, dpy) = out
-    return px, py, dpx, dpy
-
-
-def interp_linear_np(ds, values, s):
-    """Vectorised twin of :func:`interp_linear`."""
-    s = np.asarray(s, dtype=float)
-    i, t = _cell_np(1.0 / ds, values.shape[0], s)
-    t = np.clip(t, 0.0, 1.0)
-    v0 = values[i]
-    return v0 + t * (values[i + 1] - v0)
-
-
-def step_lookup_np(sl_s, sl_v, s):
-    """Vectorised twin of :func:`step_lookup`."""
-    s = np.asarray(s, dtype=float)
-    k = np.maximum(np.searchsorted(sl_s, s, side="right") - 1, 0)
-    at_step = (k > 0) & (s == sl_s[k])
-    return np.where(at_step, np.minimum(sl_v[k], sl_v[np.maximum(k - 1, 0)]), sl_v[k])

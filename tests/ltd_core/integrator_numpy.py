@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from ltd_core.resistance import V_REST
-from ltd_core.track_interp import point_and_tangent_np
+from tests.ltd_core.track_interp_numpy import point_and_tangent_np
 
 
 def _coupling_points(veh, trk, s):

@@ -9,7 +9,7 @@ from ltd_core.constants import G, KMH, TONNE
 from ltd_core.resistance import (CURVING_N_PER_KG_M, V_REST, curving_resistance, davis_coefficients,
                                  gradient_resistance, propulsion_resistance, resistance_force, resistance_on_track,
                                  total_resistance)
-from ltd_core.track_interp import interp_linear_np
+from tests.ltd_core.track_interp_numpy import interp_linear_np
 from scenarios.loader import load_scenario
 
 #: (mass kg, axles, Q): a loaded wagon, a locomotive, the leading locomotive (the paper's Q = 3.2)

@@ -6,8 +6,8 @@ import pytest
 from numba import njit
 
 from ltd_core.track import Section, Track
-from ltd_core.track_interp import (interp_linear, interp_linear_np, point_and_tangent, point_and_tangent_np,
-                                   step_lookup, step_lookup_np)
+from ltd_core.track_interp import interp_linear, point_and_tangent, step_lookup
+from tests.ltd_core.track_interp_numpy import interp_linear_np, point_and_tangent_np, step_lookup_np
 
 V = 60.0 / 3.6
 

@@ -14,7 +14,6 @@ rolls at most about ``travel / half_spacing`` (25 mrad) on its bogies.
 from __future__ import annotations
 
 import numba
-import numpy as np
 
 
 @numba.njit(cache=True)
@@ -26,11 +25,3 @@ def side_bearer_force(d, k, preload, travel, k_stop):
     if d <= travel:
         return k * (d + d0)
     return k * (travel + d0) + k_stop * (d - travel)
-
-
-def side_bearer_force_numpy(d, k, preload, travel, k_stop):
-    """Vectorised twin of :func:`side_bearer_force`, for tests."""
-    d = np.asarray(d, float)
-    d0 = preload / k
-    linear = k * (np.minimum(d, travel) + d0)
-    return np.where(d < -d0, 0.0, linear + k_stop * np.maximum(d - travel, 0.0))

@@ -11,7 +11,7 @@ import math
 
 from cosim.master.macro_step import GAUSS_SEIDEL
 from ltd_core.integrator import OK, STATE_VEH_ROWS, WORK_CON_ROWS, advance_packed
-from ltd_core.track_interp import point_and_tangent_np
+from tests.ltd_core.track_interp_numpy import point_and_tangent_np
 
 
 def push(history, values):

@@ -8,7 +8,7 @@ import pytest
 
 from ltd_core.constants import G
 from ltd_core.resistance import CURVING_N_PER_KG_M, V_REST, davis_coefficients
-from ltd_core.track_interp import interp_linear_np
+from tests.ltd_core.track_interp_numpy import interp_linear_np
 from scenarios.loader import load_scenario
 from wagon_exudyn.wagon import forces as wf
 from wagon_exudyn.wagon.indices import SlidingMean

@@ -7,7 +7,8 @@ from scenarios.loader import load_scenario
 from wagon_exudyn.wagon import forces as wf
 from wagon_exudyn.wagon.model import DetailedWagon
 from wagon_exudyn.wagon.run import DriveRig
-from wagon_exudyn.wagon.side_bearer import side_bearer_force, side_bearer_force_numpy
+from tests.wagon_exudyn.wagon.side_bearer_numpy import side_bearer_force_numpy
+from wagon_exudyn.wagon.side_bearer import side_bearer_force
 from wagon_exudyn.wheel_rail.contact_kernel import OUT
 
 #: Entry of the R = 200 m curve of benchmark-curved: a 30 m clothoid with a 0-160 mm linear cant ramp.

@@ -15,6 +15,7 @@ from wagon_exudyn.wagon.frame import RAIL_SPACING
 from wagon_exudyn.wagon.model import DetailedWagon
 from wagon_exudyn.wagon.parameters import G, freight_wagon
 from wagon_exudyn.wagon.run import DriveRig
+from tests.wagon_exudyn.wedges import equivalent_numpy as wen
 from wagon_exudyn.wedges import equivalent as we
 from wagon_exudyn.wedges.parameters import barber_32_5t
 
@@ -174,13 +175,13 @@ def replay(z, y, p, lag=1):
     states = [(z[0], 0.0, y[0], 0.0)]                 # states[j]: advanced over samples 0 .. j-1
     for zk, yk in zip(z, y):
         st = states[-1]
-        states.append((*we.elastoplastic_update_numpy(zk, st[0], st[1], p),
-                       *we.lateral_update_numpy(yk, zk, st[2], st[3], st[0], st[1], p)))
+        states.append((*wen.elastoplastic_update_numpy(zk, st[0], st[1], p),
+                       *wen.lateral_update_numpy(yk, zk, st[2], st[3], st[0], st[1], p)))
     fz, fy = [], []
     for k, (zk, yk) in enumerate(zip(z, y)):
         st = states[max(0, k + 1 - lag)]
-        fz.append(we.elastoplastic_friction_numpy(zk, 0.0, st[0], st[1], p)[0])
-        fy.append(we.lateral_friction_numpy(yk, zk, st[2], st[3], st[0], st[1], p)[0])
+        fz.append(wen.elastoplastic_friction_numpy(zk, 0.0, st[0], st[1], p)[0])
+        fy.append(wen.lateral_friction_numpy(yk, zk, st[2], st[3], st[0], st[1], p)[0])
     return np.array(fz, float), np.array(fy, float)
 
 
@@ -208,7 +209,7 @@ def test_running_wedge_force_equals_the_kernel_over_the_stroke_history():
     assert set(np.unique(got[:, 2])) == {-1.0, 0.0, 1.0} and set(np.unique(got[:, 3])) == {-1.0, 0.0, 1.0}
     for sfi in range(4):
         z, y = strokes[:, sfi, 0], strokes[:, sfi, 1]
-        total = we.elastoplastic_history_numpy(z, p, z[0], 0.0) - control_springs(z)
+        total = wen.elastoplastic_history_numpy(z, p, z[0], 0.0) - control_springs(z)
         fz, fy = replay(z, y, p)
         np.testing.assert_allclose(got[:, 0, sfi], total[1:], rtol=0, atol=1e-5)
         np.testing.assert_allclose(got[:, 0, sfi], fz[1:], rtol=0, atol=1e-5)
@@ -250,9 +251,9 @@ def test_regularised_law_runs_without_state():
         wd = w.wedge_forces()
         assert np.array_equal(w.get_state().wedges, state0)
         p = w.force_law_arguments.wedge
-        np.testing.assert_allclose(wd["friction"], we.regularised_friction_numpy(wd["stroke"], wd["rate"], p)[0],
+        np.testing.assert_allclose(wd["friction"], wen.regularised_friction_numpy(wd["stroke"], wd["rate"], p)[0],
                                    rtol=1e-12, atol=1e-9)
-        ref = we.regularised_lateral_friction_numpy(wd["stroke"], wd["rate"], wd["lateral_rate"], p)[0]
+        ref = wen.regularised_lateral_friction_numpy(wd["stroke"], wd["rate"], wd["lateral_rate"], p)[0]
         np.testing.assert_allclose(wd["lateral_friction"], ref, rtol=1e-12, atol=1e-9)
         assert np.min(np.abs(wd["friction"])) > 1e3 and np.min(np.abs(wd["lateral_friction"])) > 1e2
     finally:

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from ltd_core.errors import ModelError
+from tests.wagon_exudyn.wedges import equivalent_numpy as wen
 from wagon_exudyn.wedges import equivalent as we
 from wagon_exudyn.wedges.characterisation import Characterisation, EquivalentWedge, characterise, dissipated_energy
 from wagon_exudyn.wedges.detailed import SLIP_NEG, SLIP_POS, STICK, DetailedWedge, simulate_detailed
@@ -346,16 +347,16 @@ def _random_states(rng, n):
 def test_numba_kernels_equal_numpy_twins():
     rng = np.random.default_rng(20240605)
     z, v, anchor, slip = _random_states(rng, 5000)
-    ref = we.elastoplastic_force_numpy(z, v, anchor, slip, PK)
+    ref = wen.elastoplastic_force_numpy(z, v, anchor, slip, PK)
     got = np.array([we.elastoplastic_force(*a, PK) for a in zip(z, v, anchor, slip)]).T
     scale = np.array([1e5, 1e9, 1.0])
     for g, r, s in zip(got, ref, scale):
         np.testing.assert_allclose(g, r, rtol=1e-12, atol=1e-12 * s)
-    ua, us = we.elastoplastic_update_numpy(z, anchor, slip, PK)
+    ua, us = wen.elastoplastic_update_numpy(z, anchor, slip, PK)
     got_u = np.array([we.elastoplastic_update(*a, PK) for a in zip(z, anchor, slip)]).T
     np.testing.assert_allclose(got_u[0], ua, rtol=1e-12, atol=1e-15)
     np.testing.assert_array_equal(got_u[1], us)
-    ref = we.regularised_force_numpy(z, v, PK)
+    ref = wen.regularised_force_numpy(z, v, PK)
     got = np.array([we.regularised_force(a, b, PK) for a, b in zip(z, v)]).T
     for g, r, s in zip(got, ref, np.array([1e5, 1e9, 1e9])):
         np.testing.assert_allclose(g, r, rtol=1e-12, atol=1e-12 * s)
@@ -370,7 +371,7 @@ def test_numba_kernels_equal_numpy_twins():
         assert branch.sum() >= 10
     zh = 3e-3 * np.sin(np.linspace(0, 6 * np.pi, 3001))
     np.testing.assert_allclose(we.elastoplastic_history(zh, PK, 0.0, 0.0),
-                               we.elastoplastic_history_numpy(zh, PK, 0.0, 0.0), rtol=1e-12, atol=1e-7)
+                               wen.elastoplastic_history_numpy(zh, PK, 0.0, 0.0), rtol=1e-12, atol=1e-7)
 
 
 def test_friction_kernels_are_the_force_without_the_control_springs():
@@ -382,8 +383,8 @@ def test_friction_kernels_are_the_force_without_the_control_springs():
     dspring = np.where(spring > 0.0, -DEFAULT.n_wedges * DEFAULT.spring_stiffness, 0.0)
     scale = np.array([1e5, 1e9, 1e9])
     for kernel, twin, force, args in (
-            (we.elastoplastic_friction, we.elastoplastic_friction_numpy, we.elastoplastic_force, (z, v, anchor, slip)),
-            (we.regularised_friction, we.regularised_friction_numpy, we.regularised_force, (z, v))):
+            (we.elastoplastic_friction, wen.elastoplastic_friction_numpy, we.elastoplastic_force, (z, v, anchor, slip)),
+            (we.regularised_friction, wen.regularised_friction_numpy, we.regularised_force, (z, v))):
         got = np.array([kernel(*a, PK) for a in zip(*args)]).T
         total = np.array([force(*a, PK) for a in zip(*args)]).T
         for g, r, s in zip(got, twin(*args, PK), scale):
@@ -406,15 +407,15 @@ def test_lateral_kernels_against_numpy_twins_statics_and_differences():
     slip_y = rng.choice([-1.0, 0.0, 1.0], z.size)
     args = (y, z, anchor_y, slip_y, anchor, slip)
     got = np.array([we.lateral_friction(*a, PK) for a in zip(*args)]).T
-    for g, r, sc in zip(got, we.lateral_friction_numpy(*args, PK), (1e5, 1e9, 1e9)):
+    for g, r, sc in zip(got, wen.lateral_friction_numpy(*args, PK), (1e5, 1e9, 1e9)):
         np.testing.assert_allclose(g, r, rtol=1e-12, atol=1e-12 * sc)
     got_u = np.array([we.lateral_update(*a, PK) for a in zip(*args)]).T
-    ref_u = we.lateral_update_numpy(*args, PK)
+    ref_u = wen.lateral_update_numpy(*args, PK)
     np.testing.assert_allclose(got_u[0], ref_u[0], rtol=1e-12, atol=1e-15)
     np.testing.assert_array_equal(got_u[1], ref_u[1])
     vy = rng.uniform(-0.05, 0.05, z.size)
     got_r = np.array([we.regularised_lateral_friction(a, b, c, PK) for a, b, c in zip(z, v, vy)]).T
-    for g, r, sc in zip(got_r, we.regularised_lateral_friction_numpy(z, v, vy, PK), (1e5, 1e9, 1e9)):
+    for g, r, sc in zip(got_r, wen.regularised_lateral_friction_numpy(z, v, vy, PK), (1e5, 1e9, 1e9)):
         np.testing.assert_allclose(g, r, rtol=1e-12, atol=1e-12 * sc)
     assert {-1.0, 0.0, 1.0} <= set(np.unique(ref_u[1])) and np.ptp(got[0]) > 1e4
     # statics: vertically stuck without friction, far beyond the lateral stick range
