@@ -15,22 +15,14 @@ The names below are imported on first use: ``import wagon_exudyn`` does not load
 """
 from wagon_exudyn.lazy import lazy_exports
 
-_NAMES = {
-    "DetailedWagon": "wagon_exudyn.wagon.model",
-    "WagonParameters": "wagon_exudyn.wagon.parameters",
-    "freight_wagon": "wagon_exudyn.wagon.parameters",
-    "run_wagon": "wagon_exudyn.wagon.run",
-    "RigidWagonStandIn": "wagon_exudyn.units.standin",
-    "Profile": "wagon_exudyn.wheel_rail.profiles",
-    "read_profile": "wagon_exudyn.wheel_rail.profiles",
-    "write_profile": "wagon_exudyn.wheel_rail.profiles",
-    "profile_by_name": "wagon_exudyn.wheel_rail.profiles",
-    "s1002": "wagon_exudyn.wheel_rail.profiles",
-    "uic60": "wagon_exudyn.wheel_rail.profiles",
-    "ContactTable": "wagon_exudyn.wheel_rail.contact",
-    "wheelset_contact": "wagon_exudyn.wheel_rail.contact",
-    "WedgeParameters": "wagon_exudyn.wedges.parameters",
-    "EquivalentWedge": "wagon_exudyn.wedges.equivalent",
+_MODULES = {
+    "wagon_exudyn.wagon.model": ("DetailedWagon",),
+    "wagon_exudyn.wagon.parameters": ("WagonParameters", "freight_wagon"),
+    "wagon_exudyn.wagon.run": ("run_wagon",),
+    "wagon_exudyn.units.standin": ("RigidWagonStandIn",),
+    "wagon_exudyn.wheel_rail.profiles": ("Profile", "read_profile", "write_profile", "profile_by_name", "s1002", "uic60"),
+    "wagon_exudyn.wheel_rail.contact": ("ContactTable", "wheelset_contact"),
+    "wagon_exudyn.wedges.parameters": ("WedgeParameters",),
+    "wagon_exudyn.wedges.equivalent": ("EquivalentWedge",),
 }
-__all__ = sorted(_NAMES)
-__getattr__, __dir__ = lazy_exports(__name__, _NAMES)
+__getattr__, __dir__, __all__ = lazy_exports(__name__, _MODULES)

@@ -5,14 +5,17 @@ from __future__ import annotations
 import importlib
 
 
-def lazy_exports(package: str, names: dict[str, str]):
-    """``__getattr__`` and ``__dir__`` for the package ``package`` exporting ``names`` (public name -> module).
+def lazy_exports(package: str, modules: dict[str, tuple[str, ...]]):
+    """``__getattr__``, ``__dir__`` and ``__all__`` of the package ``package`` exporting, from each module of
+    ``modules`` (module name -> its public names), those names.
 
     A name is imported from its module when first read (PEP 562), then kept in the package's namespace.
     """
+    where = {name: module for module, names in modules.items() for name in names}
+
     def __getattr__(name: str):
         try:
-            module = names[name]
+            module = where[name]
         except KeyError:
             raise AttributeError(f"module {package!r} has no attribute {name!r}") from None
         value = getattr(importlib.import_module(module), name)
@@ -20,6 +23,6 @@ def lazy_exports(package: str, names: dict[str, str]):
         return value
 
     def __dir__():
-        return sorted(names)
+        return sorted(where)
 
-    return __getattr__, __dir__
+    return __getattr__, __dir__, sorted(where)

@@ -9,13 +9,10 @@
 """
 from wagon_exudyn.lazy import lazy_exports
 
-_NAMES = {
-    "DetailedWagon": "wagon_exudyn.wagon.model",
-    "WagonParameters": "wagon_exudyn.wagon.parameters",
-    "freight_wagon": "wagon_exudyn.wagon.parameters",
-    "nadal_limit": "wagon_exudyn.wagon.indices",
-    "SlidingMean": "wagon_exudyn.wagon.indices",
-    "run_wagon": "wagon_exudyn.wagon.run",
+_MODULES = {
+    "wagon_exudyn.wagon.model": ("DetailedWagon",),
+    "wagon_exudyn.wagon.parameters": ("WagonParameters", "freight_wagon"),
+    "wagon_exudyn.wagon.indices": ("nadal_limit", "SlidingMean"),
+    "wagon_exudyn.wagon.run": ("run_wagon",),
 }
-__all__ = sorted(_NAMES)
-__getattr__, __dir__ = lazy_exports(__name__, _NAMES)
+__getattr__, __dir__, __all__ = lazy_exports(__name__, _MODULES)

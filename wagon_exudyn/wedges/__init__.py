@@ -10,13 +10,10 @@
 """
 from wagon_exudyn.lazy import lazy_exports
 
-_NAMES = {
-    "WedgeParameters": "wagon_exudyn.wedges.parameters",
-    "barber_32_5t": "wagon_exudyn.wedges.parameters",
-    "wedge_set": "wagon_exudyn.wedges.parameters",
-    "simulate_detailed": "wagon_exudyn.wedges.detailed",
-    "EquivalentWedge": "wagon_exudyn.wedges.equivalent",
-    "characterise": "wagon_exudyn.wedges.characterisation",
+_MODULES = {
+    "wagon_exudyn.wedges.parameters": ("WedgeParameters", "barber_32_5t", "wedge_set"),
+    "wagon_exudyn.wedges.detailed": ("simulate_detailed",),
+    "wagon_exudyn.wedges.equivalent": ("EquivalentWedge",),
+    "wagon_exudyn.wedges.characterisation": ("characterise",),
 }
-__all__ = sorted(_NAMES)
-__getattr__, __dir__ = lazy_exports(__name__, _NAMES)
+__getattr__, __dir__, __all__ = lazy_exports(__name__, _MODULES)

@@ -12,23 +12,14 @@
 """
 from wagon_exudyn.lazy import lazy_exports
 
-_NAMES = {
-    "Profile": "wagon_exudyn.wheel_rail.profiles",
-    "s1002": "wagon_exudyn.wheel_rail.profiles",
-    "uic60": "wagon_exudyn.wheel_rail.profiles",
-    "read_profile": "wagon_exudyn.wheel_rail.profiles",
-    "write_profile": "wagon_exudyn.wheel_rail.profiles",
-    "profile_by_name": "wagon_exudyn.wheel_rail.profiles",
-    "wheelset_contact": "wagon_exudyn.wheel_rail.contact",
-    "ContactTable": "wagon_exudyn.wheel_rail.contact",
-    "equivalent_conicity": "wagon_exudyn.wheel_rail.conicity",
-    "kalker_coefficients": "wagon_exudyn.wheel_rail.creep",
-    "polach": "wagon_exudyn.wheel_rail.creep",
-    "fastsim": "wagon_exudyn.wheel_rail.creep",
-    "hertz_constants": "wagon_exudyn.wheel_rail.hertz",
-    "contact_forces": "wagon_exudyn.wheel_rail.contact_kernel",
-    "default_table": "wagon_exudyn.wheel_rail.contact_cache",
-    "plot_contact_pair": "wagon_exudyn.wheel_rail.plots",
+_MODULES = {
+    "wagon_exudyn.wheel_rail.profiles": ("Profile", "s1002", "uic60", "read_profile", "write_profile", "profile_by_name"),
+    "wagon_exudyn.wheel_rail.contact": ("wheelset_contact", "ContactTable"),
+    "wagon_exudyn.wheel_rail.conicity": ("equivalent_conicity",),
+    "wagon_exudyn.wheel_rail.creep": ("kalker_coefficients", "polach", "fastsim"),
+    "wagon_exudyn.wheel_rail.hertz": ("hertz_constants",),
+    "wagon_exudyn.wheel_rail.contact_kernel": ("contact_forces",),
+    "wagon_exudyn.wheel_rail.contact_cache": ("default_table",),
+    "wagon_exudyn.wheel_rail.plots": ("plot_contact_pair",),
 }
-__all__ = sorted(_NAMES)
-__getattr__, __dir__ = lazy_exports(__name__, _NAMES)
+__getattr__, __dir__, __all__ = lazy_exports(__name__, _MODULES)

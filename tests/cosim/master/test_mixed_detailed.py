@@ -55,7 +55,7 @@ def curved_runs():
 
 def test_detailed_wagons_on_the_curved_track_agree_with_the_simplified_run(curved_runs):
     """Up to curve 1 and through it (20-330 s, after the start-up's slack take-up) the coupler forces agree with
-    the all-simplified run within 1 % of the peak force (measured 0.57 %), and the wheel unloading stays within
+    the all-simplified run within 1 % of the peak force (measured 0.74 %), and the wheel unloading stays within
     EN 14363's limit in curves 1-4."""
     ref, mix = curved_runs
     window = (ref.time > 20.0) & (ref.time <= 330.0)
@@ -72,7 +72,7 @@ def test_detailed_wagons_differ_most_where_they_run_through_curves(curved_runs):
     a fraction of a second between the runs; the mean keeps what the wagon changes): at least 15 of its 20
     largest values fall while the wagon runs through a curve (its transitions and 50 m either side), and on
     the transitions it is on average more than 3 times what it is elsewhere. Measured: 18 and 20 of 20 in
-    curves (15 and 7 on transitions), 4.95 and 4.38 times, for wagons 2 and 26; the largest, 1.7 and 6.3 kN,
+    curves (11 and 7 on transitions), 4.37 and 4.09 times, for wagons 2 and 26; the largest, 1.7 and 6.3 kN,
     in the R 400 m curve."""
     ref, mix = curved_runs
     late = ref.time > 20.0

@@ -29,6 +29,6 @@ def test_detailed_wagon_in_the_train_follows_the_ltd_run():
     m.close()
     moved = float(ltd.state.s[2]) - s0
     assert moved > 2.0
-    assert o["s"] - s0 == pytest.approx(moved, rel=0.01)      # measured 0.6 %
+    assert o["s"] - s0 == pytest.approx(moved, rel=0.01)      # measured 0.07 %
     assert o["coupler_force"][0, 0] > 1e5                  # the train pulls it
     assert np.all(np.abs(o["dQ_Q"]) < 0.02)                 # straight track: wheel loads stay static
