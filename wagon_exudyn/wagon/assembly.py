@@ -102,9 +102,9 @@ def force_law_arguments(parameters, table, layout: BodyLayout, frame, wedge, loa
     """
     p = parameters
     values, slopes, y0, dy = table.kernel_arguments()
-    n_cp = p.carbody_mass * G / 2.0 - 2.0 * p.side_bearer_preload
+    # the bogie's yaw friction: the side bearers' and the centre bowl's ((2/3) mu N r, N its static load)
     yaw_torque = (p.side_bearer_friction * 2.0 * p.side_bearer_preload * p.side_bearer_half_spacing
-                  + 2.0 / 3.0 * p.centre_bowl_friction * n_cp * p.centre_bowl_radius)
+                  + 2.0 / 3.0 * p.centre_bowl_friction * spring_preloads(p)["centre"] * p.centre_bowl_radius)
     misc = np.zeros(len(wf.MISC))
     for name, value in (("r0", rolling_radius(table)), ("rail_spacing", RAIL_SPACING),
                         ("coupling_x", p.coupling_offset), ("coupling_z", p.coupler_height - p.carbody_cg_height),
