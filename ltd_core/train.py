@@ -73,7 +73,9 @@ class LTDTrain:
     driver : Driver
     dt : float
         Integrator step [s]. The stiffest connection mode (locked draft gears, travel-limit walls) must stay
-        well inside the explicit stability limit ``dt * omega < 2``; 1 ms gives ``dt * omega`` about 0.2.
+        well inside the explicit stability limit ``dt * omega < 2`` (``Consist.highest_angular_frequency``
+        bounds omega; the scenario loader refuses a step beyond half the stable one). On the benchmark consist
+        1 ms gives ``dt * omega`` at most 0.088.
     force_limit : float
         A connection force beyond this [N] stops the run as unstable (couplers break near 3-4.5 MN).
     resistances : bool
