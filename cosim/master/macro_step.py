@@ -2,7 +2,7 @@
 
 :func:`exchange_step` does all of the master's arithmetic of a macro-step in one call of compiled code, on
 arrays the master keeps (the wagon units' inputs among them, see
-:meth:`wagon_exudyn.units.base.WagonUnit.bind_coupler_loads`), so that the Python of a macro-step is the units'
+:meth:`cosim.unit.WagonUnit.bind_coupler_loads`), so that the Python of a macro-step is the units'
 steps alone (docs/design.md, "Master macro-step"):
 
 1. the newest carbody motion of every detailed wagon joins its history;

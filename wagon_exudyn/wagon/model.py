@@ -1,7 +1,7 @@
 """The detailed freight wagon as an Exudyn model: 19 rigid bodies, three-piece bogies, wheel-rail contact.
 
-:class:`DetailedWagon` is a co-simulation unit (:class:`~wagon_exudyn.units.base.WagonUnit`) built
-(:mod:`~wagon_exudyn.wagon.assembly`) from a :class:`~wagon_exudyn.wagon.parameters.WagonParameters` set and a
+:class:`DetailedWagon` is a co-simulation unit (:class:`cosim.unit.WagonUnit`, on
+:class:`~wagon_exudyn.units.base.ExudynUnit`) built (:mod:`~wagon_exudyn.wagon.assembly`) from a :class:`~wagon_exudyn.wagon.parameters.WagonParameters` set and a
 :class:`ltd_core.track.Track`. The bodies' coordinates are relative to the track-following frame
 (:mod:`~wagon_exudyn.wagon.frame`); one compiled force law (:mod:`~wagon_exudyn.wagon.forces`) carries contact,
 friction wedges, side bearers, yaw friction and couplers. The wedges start stuck without friction force (the
@@ -187,7 +187,7 @@ class DetailedWagon(ExudynUnit):
         return running_resistance(s, v, self._davis, self.p.total_mass, self._curving_coef, tb.ds, tb.curvature,
                                   tb.gradient)
 
-    # ---- WagonUnit ------------------------------------------------------------------------------------------
+    # ---- cosim.unit.WagonUnit -------------------------------------------------------------------------------
     def initialize(self, t0: float, s0: float, v0: float):
         if not -0.5 * self.p.carbody_length <= s0 <= self.track.length:
             raise ModelError(f"DetailedWagon.initialize: s0 = {s0} m is not allowed; it must lie on the track "
