@@ -352,3 +352,25 @@ def test_a_sweep_elsewhere_than_on_linux_fails_clearly_before_anything(tmp_path,
     with pytest.raises(CosimError, match="sweeps run on Linux.*this is darwin"):
         sweep("benchmark-straight", "2", output_dir=tmp_path / "sw", workers=1, t_end=T_SHORT, wagon="standin")
     assert not (tmp_path / "sw").exists()
+
+
+def killed_at_3(index, scenario):
+    """The wagon model whose process is killed at vehicle 3, as a factory a dask worker can import."""
+    return _dies_at_3(_DyingStandIn)(index, scenario)
+
+
+@pytest.mark.slow
+def test_on_dask_a_case_whose_worker_dies_is_recorded_and_the_others_complete(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    import dask
+    # one case at a time on the worker (dask queues more by default: they would die with it), no retry
+    settings = {"distributed.scheduler.allowed-failures": 0, "distributed.scheduler.worker-saturation": 1.0}
+    with dask.config.set(settings), \
+            distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                     dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+        rows = sweep("benchmark-straight", "2:5", output_dir=tmp_path, executor=client.get_executor(),
+                     t_end=T_SHORT, wagon=killed_at_3)
+    status = {r["case"]: r["status"] for r in rows}
+    assert status == {"pos_002": "done", "pos_003": "failed", "pos_004": "done"}
+    assert "KilledWorker" in (tmp_path / "pos_003.error.txt").read_text().splitlines()[0]
+    assert not (tmp_path / LOCK_NAME).exists()
