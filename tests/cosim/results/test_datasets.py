@@ -18,6 +18,7 @@ import cosim
 from cosim.cli import main
 from cosim.results import open_results
 from cosim.results.datasets import DATASETS, entry, registry_key
+from wagon_exudyn.wagon.parameters import freight_wagon
 
 REPO = pathlib.Path(__file__).resolve().parents[3]
 
@@ -57,6 +58,7 @@ def test_a_detailed_wagon_has_the_same_names_alone_and_in_a_train(files):
         # alone, the carbody is the file's one vehicle
         assert np.array_equal(alone["detailed/vehicle_0/carbody_position"][()], alone["vehicles/position"][:, 0])
         assert np.array_equal(alone["detailed/vehicle_0/carbody_velocity"][()], alone["vehicles/velocity"][:, 0])
+        assert alone["vehicles/mass"][0] == freight_wagon().total_mass
 
 
 def test_interface_energy_error_is_detailed_minus_ltd_work(files):
