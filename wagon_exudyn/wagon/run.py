@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ltd_core.constants import KMH
 from ltd_core.errors import InstabilityError, ModelError
 from ltd_core.track_interp import point_and_tangent
 from wagon_exudyn.wagon import forces as wf
@@ -72,7 +73,7 @@ class DriveRig:
     def __init__(self, wagon: DetailedWagon, speed_kmh: float, coupler_force: float = 0.0,
                  vehicle_spacing: float = 15.0 + 0.9):
         self.wagon = wagon
-        self.speed = float(speed_kmh) / 3.6
+        self.speed = float(speed_kmh) / KMH
         self.coupler_force = float(coupler_force)
         self.vehicle_spacing = float(vehicle_spacing)
 
@@ -82,8 +83,8 @@ class DriveRig:
         w = self.wagon
         limit = float(w.track.speed_limit(s0))
         if not 0.0 <= self.speed <= 1.1 * limit:
-            raise ModelError(f"DriveRig.speed_kmh: {self.speed * 3.6:.1f} km/h is not allowed at s = {s0} m; the "
-                             f"track allows {limit * 3.6:.1f} km/h (+10 %)")
+            raise ModelError(f"DriveRig.speed_kmh: {self.speed * KMH:.1f} km/h is not allowed at s = {s0} m; the "
+                             f"track allows {limit * KMH:.1f} km/h (+10 %)")
         misc = w.force_law_arguments.misc
         for name, value in (("drive_on", 1.0), ("drive_s0", s0), ("drive_t0", t0), ("drive_v", self.speed),
                             ("drive_k", self.STIFFNESS), ("drive_c", self.DAMPING)):
