@@ -41,7 +41,6 @@ from __future__ import annotations
 
 import math
 
-import numba
 from numba import njit
 
 from ltd_core.integrator import OK, STATE_VEH_ROWS, WORK_CON_ROWS, advance, model_tuples, state_tuples
@@ -51,18 +50,6 @@ GAUSS_SEIDEL, JACOBI = 0, 1
 # rows of the LTD train's packed arrays read here
 _S = STATE_VEH_ROWS.index("s")
 _FORCE, _EX, _EY = (WORK_CON_ROWS.index(r) for r in ("force", "ex", "ey"))
-
-
-def compiled_entry(dispatcher, args):
-    """The compiled function of ``dispatcher`` for the types of ``args``, callable without numba's type
-    dispatch of the 47 arguments of :func:`exchange_step` (its cost: docs/design.md, "Master macro-step");
-    ``dispatcher`` itself where numba does not expose it, or if it is a plain function (the tests' Python
-    twin). Call it only with arguments of exactly these types (the master: always the same arrays)."""
-    if not isinstance(dispatcher, numba.core.registry.CPUDispatcher):
-        return dispatcher
-    sig = tuple(numba.typeof(a) for a in args)
-    dispatcher.compile(sig)
-    return getattr(dispatcher.overloads.get(sig), "entry_point", None) or dispatcher
 
 
 @njit(cache=True, fastmath=False)

@@ -35,6 +35,7 @@ import numpy as np
 
 from cosim.errors import CosimError
 from cosim.master import macro_step as mk
+from ltd_core.compiled import compiled_entry
 from cosim.unit import WagonUnit
 from ltd_core.integrator import OK
 
@@ -182,7 +183,7 @@ class Master:
             self._kargs = (self._mode, self.extrapolation, self._n_steps, self._index, self._motion,
                            self._motion_in, self._forces, self._loads, self._counts, self._powers, self._face,
                            tr.dt, tr.force_limit) + packed
-            self._kernel = mk.compiled_entry(mk.exchange_step, self._kargs)
+            self._kernel = compiled_entry(mk.exchange_step, self._kargs)
         status = self._kernel(*self._kargs)
         tr.outputs_valid = True
         return status == OK or tr.check_status(status)

@@ -54,6 +54,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
+from ltd_core.compiled import compiled_entry
 from ltd_core.track_interp import interp_linear, point_and_tangent
 from wagon_exudyn.wagon.side_bearer import side_bearer_force
 from wagon_exudyn.wedges.equivalent import (elastoplastic_friction, elastoplastic_update, lateral_friction,
@@ -138,13 +139,8 @@ def kernel_entries(law: ForceLawArguments) -> tuple:
     with arguments of exactly these types (a wagon's user functions: always the same arrays)."""
     q, jac = np.zeros(N_COORD), np.zeros((N_COORD, N_COORD))
     f, wheels, work = scratch()
-    entries = []
-    for kernel, args in ((generalized_forces, (q, q, 0.0, law, f, wheels, work)),
-                         (jacobian, (q, q, 0.0, law, 1.0, 1.0, jac, f, f, wheels, work))):
-        signature = tuple(numba.typeof(a) for a in args)
-        kernel.compile(signature)
-        entries.append(kernel.overloads[signature].entry_point)
-    return tuple(entries)
+    return (compiled_entry(generalized_forces, (q, q, 0.0, law, f, wheels, work)),
+            compiled_entry(jacobian, (q, q, 0.0, law, 1.0, 1.0, jac, f, f, wheels, work)))
 
 
 def jacobian_columns(wedge_law: str) -> tuple:

@@ -5,6 +5,7 @@ import pytest
 import cosim
 import cosim.master.master as master_module
 from cosim.master import macro_step as mk
+from ltd_core.compiled import compiled_entry
 from ltd_core.train import LTDTrain
 from scenarios.loader import load_scenario
 from tests.cosim.master import master_reference as ref
@@ -101,6 +102,6 @@ def test_mixed_run_with_the_python_twin_is_the_same_run(monkeypatch, order, extr
 
 def test_compiled_entry_is_the_kernel_without_dispatch():
     step = np.array([7], dtype=np.int64)
-    entry = mk.compiled_entry(mk.start_time, (step, 0.25))
+    entry = compiled_entry(mk.start_time, (step, 0.25))
     assert entry is not mk.start_time and entry(step, 0.25) == mk.start_time(step, 0.25) == 1.75
-    assert mk.compiled_entry(ref.push, (np.zeros((1, 3, 3)), np.zeros((1, 3)))) is ref.push
+    assert compiled_entry(ref.push, (np.zeros((1, 3, 3)), np.zeros((1, 3)))) is ref.push
